@@ -1,0 +1,1 @@
+//! Writers and readers of MPEG-4 BIFS-text/VRML, JSON and glTF.

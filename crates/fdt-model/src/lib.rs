@@ -1,0 +1,1 @@
+//! The FAP modelers.

@@ -1,0 +1,5 @@
+//! FaceDefTables IR, evaluator and the binary `.fdt` format.
+
+pub mod ir;
+
+pub use ir::*;
