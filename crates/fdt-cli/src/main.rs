@@ -1,1 +1,265 @@
-fn main() {}
+//! The `fdt-build` command line.
+
+use clap::{Args, Parser, Subcommand};
+use fdt_build::{Failure, Format, Session};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Compile MPEG-4 FaceDefTables for a face mesh.
+///
+/// Reads a face model (VRML97 .wrl/.wrl.gz/.wrz, OBJ, glTF .gltf/.glb) and its semantics.toml,
+/// models every FAP and writes the tables: .fdt, MPEG-4 BIFS-text/VRML (.wrl, .bt), JSON, glTF.
+#[derive(Parser, Debug)]
+#[command(
+    name = "fdt-build",
+    version,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+    #[command(flatten)]
+    build: BuildArgs,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Read and validate a model and its semantics; print every diagnostic and a summary.
+    Check(CheckArgs),
+    /// Summarise an output file (.fdt, .wrl, .bt, .json, .glb, .gltf).
+    Inspect(InspectArgs),
+}
+
+#[derive(Args, Debug)]
+struct BuildArgs {
+    /// The face model (.wrl, .wrl.gz, .wrz, .obj, .gltf, .glb).
+    #[arg(required = true)]
+    model: Option<PathBuf>,
+    /// The semantics file (semantics.toml).
+    #[arg(required = true)]
+    semantics: Option<PathBuf>,
+    /// Output file; `-` writes a text format to standard output.
+    #[arg(short, long, required = true)]
+    output: Option<PathBuf>,
+    /// Output format: fdt, wrl, bt, vrml97, json, glb, gltf (default: from the output's extension).
+    #[arg(long)]
+    format: Option<String>,
+    /// Worker threads for modelling (default: all cores). The output does not depend on it.
+    #[arg(short = 'j', long)]
+    threads: Option<usize>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args, Debug)]
+struct CheckArgs {
+    /// The face model.
+    model: PathBuf,
+    /// The semantics file.
+    semantics: PathBuf,
+    /// Summary format: text or json.
+    #[arg(long, default_value = "text")]
+    format: String,
+}
+
+#[derive(Args, Debug)]
+struct InspectArgs {
+    /// The file to summarise.
+    file: PathBuf,
+    /// Summary format: text or json.
+    #[arg(long, default_value = "text")]
+    format: String,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let code = match cli.command {
+        Some(Command::Check(a)) => check(&a),
+        Some(Command::Inspect(a)) => inspect(&a),
+        None => build(&cli.build),
+    };
+    ExitCode::from(code as u8)
+}
+
+/// Prints a usage or I/O error and returns exit code 2.
+fn usage_error(msg: &str) -> i32 {
+    eprintln!("error: {msg}");
+    2
+}
+
+fn print_diagnostics(session: &Session, quiet: bool) {
+    let mut err = std::io::stderr().lock();
+    for d in session.diagnostics.iter() {
+        if quiet && !d.is_error() {
+            continue;
+        }
+        let _ = err.write_all(session.sources.render(d).as_bytes());
+    }
+}
+
+fn report_failure(session: &Session, f: &Failure, quiet: bool) -> i32 {
+    print_diagnostics(session, quiet);
+    match f {
+        Failure::Io(m) | Failure::Output(m) => eprintln!("error: {m}"),
+        Failure::Invalid => {
+            let n = session.diagnostics.error_count();
+            eprintln!(
+                "error: the input has {n} error{}; no output written",
+                if n == 1 { "" } else { "s" }
+            );
+        }
+    }
+    f.exit_code()
+}
+
+fn parse_format(name: &str) -> Result<Format, String> {
+    name.parse::<Format>().map_err(|e| e.to_string())
+}
+
+fn build(a: &BuildArgs) -> i32 {
+    let (Some(model), Some(semantics), Some(output)) = (&a.model, &a.semantics, &a.output) else {
+        return usage_error("usage: fdt-build MODEL SEMANTICS -o OUTPUT");
+    };
+    let to_stdout = output.as_os_str() == "-";
+    let format = match (&a.format, to_stdout) {
+        (Some(f), _) => match parse_format(f) {
+            Ok(f) => f,
+            Err(e) => return usage_error(&e),
+        },
+        (None, true) => Format::Json,
+        (None, false) => match Format::from_path(output) {
+            Some(f) => f,
+            None => {
+                return usage_error(&format!(
+                    "cannot tell the output format from `{}`; give an extension (.fdt, .wrl, .bt, .json, .glb, .gltf) or --format",
+                    output.display()
+                ));
+            }
+        },
+    };
+    if to_stdout && !format.is_text() {
+        return usage_error(&format!(
+            "{} is a binary format; write it to a file, not to standard output",
+            format.name()
+        ));
+    }
+    let mut session = Session::new();
+    let model = match fdt_build::load_model(&mut session, model, semantics) {
+        Ok(m) => m,
+        Err(f) => return report_failure(&session, &f, a.quiet),
+    };
+    let opts = fdt_build::CompileOptions {
+        threads: a.threads,
+        ..fdt_build::CompileOptions::default()
+    };
+    let compiled = fdt_build::compile(&model, &opts);
+    let bytes = match fdt_build::render_output(&model, &compiled, format) {
+        Ok(b) => b,
+        Err(f) => return report_failure(&session, &f, a.quiet),
+    };
+    print_diagnostics(&session, a.quiet);
+    if to_stdout {
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = out.write_all(&bytes).and_then(|()| out.flush()) {
+            return usage_error(&format!("cannot write to standard output: {e}"));
+        }
+    } else if let Err(e) = fdt_build::write_atomic(output, &bytes) {
+        return usage_error(&format!("cannot write {}: {e}", output.display()));
+    }
+    if !a.quiet {
+        for n in &compiled.notes {
+            match n.fap {
+                Some(f) => eprintln!("note: FAP {f}: {}", n.message),
+                None => eprintln!("note: {}", n.message),
+            }
+        }
+    }
+    if !a.quiet && !to_stdout {
+        let implemented = compiled.coverage.iter().filter(|c| c.implemented).count();
+        eprintln!(
+            "wrote {} ({} bytes, {}): {} tables, {implemented} of {} FAPs implemented",
+            output.display(),
+            bytes.len(),
+            format.name(),
+            compiled.tables.tables.len(),
+            compiled.coverage.len(),
+        );
+    }
+    0
+}
+
+fn check(a: &CheckArgs) -> i32 {
+    let json = match a.format.as_str() {
+        "text" => false,
+        "json" => true,
+        other => return usage_error(&format!("unknown --format `{other}`; use text or json")),
+    };
+    let mut session = Session::new();
+    let result = fdt_build::load_model(&mut session, &a.model, &a.semantics);
+    if json {
+        let summary = result
+            .as_ref()
+            .ok()
+            .map(|m| fdt_semantics::summary(m, &session.diagnostics));
+        let diags: Vec<serde_json::Value> = session
+            .diagnostics
+            .iter()
+            .map(|d| {
+                let loc = d.labels.first().map(|l| session.sources.location(l));
+                serde_json::json!({
+                    "severity": d.severity,
+                    "code": d.code,
+                    "message": d.message,
+                    "location": loc,
+                    "help": d.help,
+                    "rendered": session.sources.render(d),
+                })
+            })
+            .collect();
+        let doc = serde_json::json!({
+            "schema": "fdt-build/check",
+            "version": 1,
+            "ok": result.is_ok(),
+            "diagnostics": diags,
+            "summary": summary,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
+        return match result {
+            Ok(_) => 0,
+            Err(f) => f.exit_code(),
+        };
+    }
+    match result {
+        Ok(model) => {
+            print_diagnostics(&session, false);
+            print!("{}", fdt_semantics::summary(&model, &session.diagnostics));
+            0
+        }
+        Err(f) => report_failure(&session, &f, false),
+    }
+}
+
+fn inspect(a: &InspectArgs) -> i32 {
+    let json = match a.format.as_str() {
+        "text" => false,
+        "json" => true,
+        other => return usage_error(&format!("unknown --format `{other}`; use text or json")),
+    };
+    match fdt_formats::inspect::inspect(Path::new(&a.file)) {
+        Ok(s) => {
+            if json {
+                println!("{}", serde_json::to_string_pretty(&s).unwrap_or_default());
+            } else {
+                print!("{s}");
+            }
+            0
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            e.exit_code()
+        }
+    }
+}

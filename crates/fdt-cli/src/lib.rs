@@ -1,0 +1,213 @@
+//! `fdt_build`: the fdt-build compiler as a library.
+//!
+//! The binary `fdt-build` is a thin shell over these functions; a `build.rs` or another tool can
+//! call them directly. The pipeline runs in one direction:
+//!
+//! 1. [`load_model`]: read the scene (VRML97, OBJ, glTF; [`fdt_scene::load::load`]) and the
+//!    `semantics.toml` ([`fdt_semantics::load_semantics`]), then resolve one against the other
+//!    ([`fdt_semantics::resolve`]) into a [`FaceModel`]: roles, feature points, face frame, FAPU.
+//! 2. [`compile`]: run the modelers ([`fdt_model`]) over every FAP, giving FaceDefTables.
+//! 3. [`render_output`]: serialise the tables (and the scene, for the scene formats) in one of
+//!    the [`Format`]s; [`write_atomic`] puts the bytes on disk whole or not at all.
+//!
+//! Every stage reports problems as [`fdt_diag::Diagnostic`]s that point into the files read; the
+//! [`SourceMap`] in [`Session`] renders them. A stage never prints and never exits.
+//!
+//! ```no_run
+//! use std::path::Path;
+//! let mut session = fdt_build::Session::new();
+//! let model = fdt_build::load_model(
+//!     &mut session,
+//!     Path::new("models/reference-head/reference-head.wrl"),
+//!     Path::new("models/reference-head/semantics.toml"),
+//! ).expect("the model loads");
+//! let compiled = fdt_build::compile(&model, &fdt_build::CompileOptions::default());
+//! let bytes = fdt_build::render_output(&model, &compiled, fdt_build::Format::Fdt).unwrap();
+//! fdt_build::write_atomic(Path::new("out.fdt"), &bytes).unwrap();
+//! ```
+
+mod atomic;
+
+pub use atomic::write_atomic;
+pub use fdt_formats::Format;
+pub use fdt_model::{CompileOptions, Compiled};
+pub use fdt_semantics::FaceModel;
+
+use fdt_diag::{Diagnostics, SourceMap};
+use fdt_scene::LoadError;
+use fdt_semantics::SemanticsError;
+use std::path::{Path, PathBuf};
+
+/// The version string written into outputs.
+pub const TOOL_VERSION: &str = concat!("fdt-build ", env!("CARGO_PKG_VERSION"));
+
+/// State shared by the stages of one build: the source text of every file read, and the
+/// diagnostics collected so far (warnings included).
+#[derive(Debug, Default)]
+pub struct Session {
+    /// Text of every file read, for rendering diagnostics.
+    pub sources: SourceMap,
+    /// Everything the stages reported, in order.
+    pub diagnostics: Diagnostics,
+    /// Every input file read (model, Inlines, semantics, lists), for depfiles and caches.
+    pub inputs: Vec<PathBuf>,
+}
+
+impl Session {
+    /// An empty session.
+    pub fn new() -> Session {
+        Session::default()
+    }
+}
+
+/// Why a stage stopped.
+#[derive(Debug)]
+pub enum Failure {
+    /// A file could not be read or written (exit code 2).
+    Io(String),
+    /// The input has errors; they are in [`Session::diagnostics`] (exit code 1).
+    Invalid,
+    /// The output could not be produced from valid input (exit code 1); the message says why.
+    Output(String),
+}
+
+impl Failure {
+    /// The process exit code for this failure.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Failure::Io(_) => 2,
+            Failure::Invalid | Failure::Output(_) => 1,
+        }
+    }
+}
+
+/// Reads a model and its semantics and resolves them into a [`FaceModel`].
+///
+/// Warnings go to `session.diagnostics`; on [`Failure::Invalid`] the errors do too.
+pub fn load_model(
+    session: &mut Session,
+    model: &Path,
+    semantics: &Path,
+) -> Result<FaceModel, Failure> {
+    let scene = match fdt_scene::load::load(model, &mut session.sources) {
+        Ok((scene, diags)) => {
+            session.diagnostics.extend(diags);
+            scene
+        }
+        Err(LoadError::Io { path, message }) => {
+            return Err(Failure::Io(format!(
+                "cannot read {}: {message}",
+                path.display()
+            )));
+        }
+        Err(LoadError::Invalid(diags)) => {
+            session.diagnostics.extend(diags);
+            return Err(Failure::Invalid);
+        }
+    };
+    session.inputs.extend(scene.files_read.iter().cloned());
+    if !session.inputs.iter().any(|p| p == model) {
+        session.inputs.insert(0, model.to_path_buf());
+    }
+    let sem = match fdt_semantics::load_semantics(semantics, &mut session.sources) {
+        Ok((sem, diags)) => {
+            session.diagnostics.extend(diags);
+            sem
+        }
+        Err(SemanticsError::Io { path, message }) => {
+            return Err(Failure::Io(format!(
+                "cannot read {}: {message}",
+                path.display()
+            )));
+        }
+        Err(SemanticsError::Invalid(diags)) => {
+            session.diagnostics.extend(diags);
+            return Err(Failure::Invalid);
+        }
+    };
+    session.inputs.push(semantics.to_path_buf());
+    if let Some(list) = &sem.feature_point_file {
+        let base = semantics.parent().unwrap_or_else(|| Path::new(""));
+        session.inputs.push(base.join(&list.value));
+    }
+    match fdt_semantics::resolve(scene, &sem, &session.sources) {
+        Ok((model, diags)) => {
+            session.diagnostics.extend(diags);
+            Ok(model)
+        }
+        Err(diags) => {
+            session.diagnostics.extend(diags);
+            Err(Failure::Invalid)
+        }
+    }
+}
+
+/// Runs the modelers over every FAP of the model.
+pub fn compile(model: &FaceModel, opts: &CompileOptions) -> Compiled {
+    fdt_model::compile(model, opts)
+}
+
+/// The output model the writers take: scene, tables, feature points, inserted pivots.
+pub fn output_model<'a>(model: &'a FaceModel, compiled: &'a Compiled) -> fdt_formats::OutputModel<'a> {
+    let mut out = fdt_formats::OutputModel::new(model.name.clone(), &model.scene, &compiled.tables);
+    out.feature_points = model
+        .feature_points
+        .iter()
+        .map(|(id, fp)| (id.to_string(), fp.position.to_array()))
+        .collect();
+    out.pivots = compiled
+        .added_pivots
+        .iter()
+        .map(|p| fdt_formats::AddedPivot {
+            name: p.name.clone(),
+            center: p.center.to_array(),
+            wraps: p.wraps.clone(),
+        })
+        .collect();
+    out
+}
+
+/// Serialises a compiled model in `format`.
+pub fn render_output(model: &FaceModel, compiled: &Compiled, format: Format) -> Result<Vec<u8>, Failure> {
+    let out = output_model(model, compiled);
+    let err = |e: &dyn std::fmt::Display| Failure::Output(e.to_string());
+    match format {
+        Format::Fdt => {
+            let counts: Vec<(String, u32)> = model
+                .scene
+                .meshes
+                .iter()
+                .enumerate()
+                .map(|(i, m)| {
+                    (
+                        model.scene.mesh_label(fdt_scene::MeshId(i as u32)),
+                        m.positions.len() as u32,
+                    )
+                })
+                .filter(|(name, _)| compiled.tables.tables.iter().any(|t| t.meshes.iter().any(|m| &m.target == name)))
+                .collect();
+            let counts_ref: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+            let meta = fdt_table::FdtMeta {
+                input_hash: [0; 32],
+                tool_version: TOOL_VERSION,
+                model_name: &model.name,
+                vertex_counts: &counts_ref,
+            };
+            fdt_table::write_fdt(&compiled.tables, &meta).map_err(|e| err(&e))
+        }
+        Format::Wrl => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Wrl)
+            .map(String::into_bytes)
+            .map_err(|e| err(&e)),
+        Format::Bt => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Bt)
+            .map(String::into_bytes)
+            .map_err(|e| err(&e)),
+        Format::Vrml97 => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Vrml97)
+            .map(String::into_bytes)
+            .map_err(|e| err(&e)),
+        Format::Json => Ok(fdt_formats::json::write(&out).into_bytes()),
+        Format::Glb | Format::Gltf => Err(Failure::Output(format!(
+            "the {} writer is not available in this build",
+            format.name()
+        ))),
+    }
+}

@@ -1,0 +1,1 @@
+//! `fdt-build inspect FILE`: a summary of any output file.

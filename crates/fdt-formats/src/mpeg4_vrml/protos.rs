@@ -1,0 +1,43 @@
+//! PROTO declarations of the MPEG-4 face nodes for the VRML97 flavour.
+//!
+//! Field names, kinds and defaults are GPAC's node tables (see `docs/output-formats.md`); the
+//! MPEG-4 node data types (`SFFDPNode`, `MF3DNode`, …) become `SFNode`/`MFNode`. The bodies
+//! are empty Groups except FDP's, which shows its scene graph, so a VRML97 browser parses the
+//! file without unknown-node warnings.
+
+/// The declarations, written after the header of the VRML97 flavour.
+pub const VRML97_PROTOS: &str = "\
+PROTO Face [
+  exposedField SFNode fap NULL
+  exposedField SFNode fdp NULL
+  exposedField SFNode fit NULL
+  exposedField SFNode ttsSource NULL
+  exposedField MFNode renderedFace []
+] { Group { children IS renderedFace } }
+PROTO FDP [
+  exposedField SFNode featurePointsCoord NULL
+  exposedField SFNode textureCoord NULL
+  exposedField MFNode faceDefTables []
+  exposedField MFNode faceSceneGraph []
+  field SFBool useOrthoTexture FALSE
+] { Group { children IS faceSceneGraph } }
+PROTO FaceDefTables [
+  field SFInt32 fapID 1
+  field SFInt32 highLevelSelect 1
+  exposedField MFNode faceDefMesh []
+  exposedField MFNode faceDefTransform []
+] { Group { } }
+PROTO FaceDefMesh [
+  field SFNode faceSceneGraphNode NULL
+  field MFInt32 intervalBorders []
+  field MFInt32 coordIndex []
+  field MFVec3f displacements []
+] { Group { } }
+PROTO FaceDefTransform [
+  field SFNode faceSceneGraphNode NULL
+  field SFInt32 fieldId 1
+  field SFRotation rotationDef 0 0 1 0
+  field SFVec3f scaleDef 1 1 1
+  field SFVec3f translationDef 0 0 0
+] { Group { } }
+";

@@ -1,0 +1,288 @@
+//! The high-level compiler: visemes (FAP 1) and expressions (FAP 2) as FaceDefTables with
+//! `highLevelSelect`, built from the model's own low-level tables.
+//!
+//! (modelB's file.) A viseme or expression is defined (in `semantics/mpeg4/visemes.toml` and
+//! `expressions.toml`) as amplitudes `a_j` of low-level FAPs. Its table is driven by the blend or
+//! intensity `s` in 0..=63, and at `s` the face must look like the low-level FAPs applied at
+//! `a_j · s / 63`. Each low-level table is piecewise linear in its own amplitude, so the sum is
+//! piecewise linear in `s` with kinks where some `a_j · s / 63` crosses a border of FAP `j`; the
+//! decoder only ever evaluates whole `s`, so the borders are chosen among 0..=63 such that linear
+//! interpolation matches the exact sum at every whole `s` within the tolerance.
+//!
+//! Transform FAPs in a definition (gaze, head) become FaceDefTransforms scaled by `a_j / 63`.
+
+use fdt_semantics::standard::HighLevelDef;
+use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table};
+use std::collections::BTreeMap;
+
+/// The largest blend / intensity value (6 bits).
+pub const FULL: i32 = 63;
+
+/// The result of compiling the visemes and expressions.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct HighLevelOutput {
+    /// One table per viseme (fapID 1) and expression (fapID 2) that moves anything, sorted by
+    /// (fapID, highLevelSelect).
+    pub tables: Vec<FapTable>,
+    /// What could not be honoured (low-level FAPs the model lacks, conflicting rotations).
+    pub notes: Vec<String>,
+}
+
+/// Compiles visemes (`fap_id` 1) or expressions (`fap_id` 2) from the low-level tables.
+///
+/// `tolerance` is a fraction of each mesh's largest displacement at full intensity: the table
+/// may depart from the exact combination by at most that much at any whole amplitude.
+/// Definitions numbered 0 (neutral) are skipped.
+pub fn compile(
+    low: &FaceDefTables,
+    defs: &[HighLevelDef],
+    fap_id: u8,
+    tolerance: f64,
+) -> HighLevelOutput {
+    let mut out = HighLevelOutput::default();
+    let by_fap: BTreeMap<u8, &FapTable> = low
+        .tables
+        .iter()
+        .filter(|t| t.fap_id >= 3)
+        .map(|t| (t.fap_id, t))
+        .collect();
+    let kind = if fap_id == 1 { "viseme" } else { "expression" };
+    for def in defs {
+        if def.number == 0 {
+            continue;
+        }
+        let mut used: Vec<(&FapTable, f64)> = Vec::new();
+        let mut missing: Vec<u8> = Vec::new();
+        for &(fap, amp) in &def.faps {
+            match by_fap.get(&fap) {
+                Some(t) => used.push((t, f64::from(amp))),
+                None if amp != 0 => missing.push(fap),
+                None => {}
+            }
+        }
+        if !missing.is_empty() {
+            out.notes.push(format!(
+                "{kind} {} ({}): the model does not implement FAP{} {}, left out",
+                def.number,
+                def.name,
+                if missing.len() > 1 { "s" } else { "" },
+                missing
+                    .iter()
+                    .map(|m| m.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        let table = combine(&used, fap_id, def.number, tolerance, &mut out.notes, kind);
+        if !table.meshes.is_empty() || !table.transforms.is_empty() {
+            out.tables.push(table);
+        }
+    }
+    out.tables
+        .sort_by_key(|t| (t.fap_id, t.high_level_select));
+    out
+}
+
+/// The offsets of all vertices of one target mesh at intensity `s`: Σ_j table_j(a_j · s / 63).
+fn combined(parts: &[(&FaceDefMesh, f64)], size: usize, s: f64) -> Vec<[f64; 3]> {
+    let mut acc = vec![[0.0; 3]; size];
+    for (m, amp) in parts {
+        // Tables come from this build and are valid; a malformed one adds nothing.
+        let _ = eval_mesh_table(m, amp * s / f64::from(FULL), &mut acc);
+    }
+    acc
+}
+
+fn combine(
+    used: &[(&FapTable, f64)],
+    fap_id: u8,
+    select: u8,
+    tolerance: f64,
+    notes: &mut Vec<String>,
+    kind: &str,
+) -> FapTable {
+    let mut table = FapTable {
+        fap_id,
+        high_level_select: select,
+        meshes: Vec::new(),
+        transforms: Vec::new(),
+    };
+    // Meshes: group the parts by target.
+    let mut by_target: BTreeMap<&str, Vec<(&FaceDefMesh, f64)>> = BTreeMap::new();
+    for (t, amp) in used {
+        for m in &t.meshes {
+            by_target.entry(m.target.as_str()).or_default().push((m, *amp));
+        }
+    }
+    for (target, parts) in by_target {
+        if let Some(m) = combine_mesh(target, &parts, tolerance) {
+            table.meshes.push(m);
+        }
+    }
+    // Transforms: scale each by a_j / 63; sum those on the same node and field.
+    let mut by_slot: BTreeMap<(String, u8), FaceDefTransform> = BTreeMap::new();
+    for (t, amp) in used {
+        let k = amp / f64::from(FULL);
+        for tr in &t.transforms {
+            let key = (tr.target.clone(), field_no(tr.field));
+            let scaled = scale_transform(tr, k);
+            match by_slot.get_mut(&key) {
+                None => {
+                    by_slot.insert(key, scaled);
+                }
+                Some(prev) => {
+                    if !merge_transform(prev, &scaled) {
+                        notes.push(format!(
+                            "{kind} {select}: two rotations about different axes drive `{}`; only FAP {}'s is kept",
+                            tr.target, t.fap_id
+                        ));
+                        *prev = scaled;
+                    }
+                }
+            }
+        }
+    }
+    table.transforms = by_slot.into_values().collect();
+    table
+}
+
+fn field_no(f: TransformField) -> u8 {
+    match f {
+        TransformField::Rotation => 1,
+        TransformField::Scale => 2,
+        TransformField::Translation => 3,
+    }
+}
+
+fn scale_transform(tr: &FaceDefTransform, k: f64) -> FaceDefTransform {
+    let mut s = tr.clone();
+    s.rotation[3] = (f64::from(tr.rotation[3]) * k) as f32;
+    for c in 0..3 {
+        s.translation[c] = (f64::from(tr.translation[c]) * k) as f32;
+        // scaleDef is a change per unit added to the neutral scale, so it scales like the others.
+        s.scale[c] = (f64::from(tr.scale[c]) * k) as f32;
+    }
+    s
+}
+
+/// Adds `b` into `a` (same node and field). Rotations add only about the same axis.
+fn merge_transform(a: &mut FaceDefTransform, b: &FaceDefTransform) -> bool {
+    match a.field {
+        TransformField::Rotation => {
+            let same = (0..3).all(|c| (a.rotation[c] - b.rotation[c]).abs() < 1e-6);
+            let opposite = (0..3).all(|c| (a.rotation[c] + b.rotation[c]).abs() < 1e-6);
+            if same {
+                a.rotation[3] += b.rotation[3];
+            } else if opposite {
+                a.rotation[3] -= b.rotation[3];
+            } else {
+                return false;
+            }
+        }
+        TransformField::Scale => {
+            for c in 0..3 {
+                a.scale[c] += b.scale[c];
+            }
+        }
+        TransformField::Translation => {
+            for c in 0..3 {
+                a.translation[c] += b.translation[c];
+            }
+        }
+    }
+    true
+}
+
+/// The combined table of one mesh, or `None` when nothing moves.
+fn combine_mesh(target: &str, parts: &[(&FaceDefMesh, f64)], tolerance: f64) -> Option<FaceDefMesh> {
+    let size = parts
+        .iter()
+        .flat_map(|(m, _)| m.indices.iter())
+        .map(|i| *i as usize + 1)
+        .max()?;
+    let mut indices: Vec<u32> = parts
+        .iter()
+        .flat_map(|(m, _)| m.indices.iter().copied())
+        .collect();
+    indices.sort_unstable();
+    indices.dedup();
+    // Exact offsets at every whole amplitude the decoder can be given.
+    let exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
+        .map(|s| {
+            let all = combined(parts, size, f64::from(s));
+            indices.iter().map(|i| all[*i as usize]).collect()
+        })
+        .collect();
+    let full_max = exact
+        .iter()
+        .flatten()
+        .map(|d| norm(*d))
+        .fold(0.0_f64, f64::max);
+    if !(full_max > 0.0) {
+        return None;
+    }
+    let tol = tolerance * full_max;
+    let borders = integer_borders(&exact, tol);
+    let n = borders.len() - 1;
+    let mut displacements = Vec::with_capacity(indices.len() * n);
+    for v in 0..indices.len() {
+        for k in 0..n {
+            let (a, b) = (borders[k] as usize, borders[k + 1] as usize);
+            let w = (b - a) as f64;
+            let d = [0, 1, 2].map(|c| ((exact[b][v][c] - exact[a][v][c]) / w) as f32);
+            displacements.push(d);
+        }
+    }
+    Some(FaceDefMesh {
+        target: target.to_string(),
+        borders,
+        indices,
+        displacements,
+    })
+}
+
+fn norm(d: [f64; 3]) -> f64 {
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+}
+
+/// Borders among 0..=63 (always 0 and 63) so that interpolating `exact` between them is within
+/// `tol` of it at every whole amplitude; splits the worst interval at its worst point.
+pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
+    let last = exact.len().saturating_sub(1) as i32;
+    let mut borders = vec![0, last.max(1)];
+    if exact.len() < 2 {
+        return borders;
+    }
+    let err = |a: i32, b: i32| -> (f64, i32) {
+        let mut worst = (0.0_f64, a);
+        for s in a + 1..b {
+            let t = f64::from(s - a) / f64::from(b - a);
+            let e = exact[s as usize]
+                .iter()
+                .enumerate()
+                .map(|(v, x)| {
+                    let pa = exact[a as usize][v];
+                    let pb = exact[b as usize][v];
+                    norm([0, 1, 2].map(|c| pa[c] + (pb[c] - pa[c]) * t - x[c]))
+                })
+                .fold(0.0_f64, f64::max);
+            if e > worst.0 {
+                worst = (e, s);
+            }
+        }
+        worst
+    };
+    loop {
+        let mut split: Option<(f64, i32)> = None;
+        for w in borders.windows(2) {
+            let (e, at) = err(w[0], w[1]);
+            if e > tol && split.is_none_or(|(x, _)| e > x) {
+                split = Some((e, at));
+            }
+        }
+        let Some((_, at)) = split else { break };
+        let pos = borders.partition_point(|b| *b < at);
+        borders.insert(pos, at);
+    }
+    borders
+}

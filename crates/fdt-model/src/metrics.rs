@@ -1,0 +1,292 @@
+//! Measurements of compiled tables against the bar (design.md §5): feature-point accuracy,
+//! locality, fold-overs, surface departure, leakage across openings and left/right mirroring.
+//!
+//! Every measurement evaluates the tables as a player would, with [`fdt_table::Evaluator`]
+//! (the MPEG-4 decode rule), and compares with the model's neutral geometry in world space.
+
+use crate::context::Context;
+use crate::region;
+use fdt_scene::MeshId;
+use fdt_semantics::FpId;
+use fdt_semantics::fap_impl::{FapImpl, MoveKind};
+use fdt_table::{Evaluator, FaceDefTables, FapValues};
+use glam::DVec3;
+use serde::Serialize;
+use std::collections::BTreeSet;
+
+/// World positions of every mesh (indexed by `MeshId.0`) for a set of FAP values.
+pub fn deform(ctx: &Context, eval: &Evaluator, faps: &FapValues) -> Vec<Vec<DVec3>> {
+    ctx.meshes
+        .iter()
+        .map(|g| {
+            let offs = eval.mesh_offsets(&g.target, g.world.len(), faps);
+            let local = &ctx.model.scene.mesh(g.id).positions;
+            local
+                .iter()
+                .zip(&offs)
+                .map(|(p, o)| {
+                    g.world_matrix
+                        .transform_point3(*p + DVec3::new(o[0], o[1], o[2]))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The neutral world positions of every mesh.
+pub fn neutral(ctx: &Context) -> Vec<Vec<DVec3>> {
+    ctx.meshes.iter().map(|g| g.world.clone()).collect()
+}
+
+/// One FAP at one amplitude.
+pub fn single(fap: u8, amplitude: f64) -> FapValues {
+    let mut v = FapValues::new();
+    v.set(fap, amplitude);
+    v
+}
+
+/// The amplitudes a FAP is measured at: both range ends, halves, quarters and an odd value.
+pub fn test_amplitudes(range: [i32; 2]) -> Vec<f64> {
+    let mut a = Vec::new();
+    for end in [range[0], range[1]] {
+        if end != 0 {
+            let e = f64::from(end);
+            a.extend([e, e / 2.0, e / 4.0, (e / 7.0).round().max(1.0).copysign(e)]);
+        }
+    }
+    a.sort_by(f64::total_cmp);
+    a.dedup();
+    a
+}
+
+/// Feature-point accuracy of one FAP.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct FpAccuracy {
+    /// Worst |driven − F·FAPU| / |F·FAPU| over the amplitudes.
+    pub driven_error: f64,
+    /// Worst displacement across the axis relative to |F·FAPU| (translations must be ~0;
+    /// slides move across it only in depth, which is not counted here).
+    pub off_axis: f64,
+    /// Worst distance of the moved FP from the neutral surface relative to |F·FAPU| (slides).
+    pub off_surface: f64,
+}
+
+/// Measures how exactly the FP of a slide or translate FAP moves (rotations: along the arc, the
+/// driven coordinate is the chord's component and is measured the same way).
+pub fn fp_accuracy(ctx: &Context, eval: &Evaluator, fap: u8, entry: &FapImpl) -> Option<FpAccuracy> {
+    let fp = entry.fp?;
+    let meshes = region::object_meshes(ctx, entry).ok()?;
+    let (m, v) = ctx.fp_vertex(fp, &meshes)?;
+    let g = ctx.mesh(m)?;
+    let dir = ctx.direction_world(entry);
+    let unit = ctx.unit(entry);
+    let mut acc = FpAccuracy {
+        driven_error: 0.0,
+        off_axis: 0.0,
+        off_surface: 0.0,
+    };
+    for f in test_amplitudes(entry.range) {
+        let pos = deform(ctx, eval, &single(fap, f));
+        let p = pos[m.0 as usize][v as usize];
+        let d = p - g.world[v as usize];
+        let want = f * unit;
+        let driven = d.dot(dir);
+        acc.driven_error = acc.driven_error.max((driven - want).abs() / want.abs());
+        let across = d - dir * driven;
+        let depth = ctx.frame.z * across.dot(ctx.frame.z);
+        let off = if entry.kind == MoveKind::Slide { across - depth } else { across };
+        acc.off_axis = acc.off_axis.max(off.length() / want.abs());
+        if entry.kind == MoveKind::Slide {
+            let face = ctx.frame.to_face(p);
+            let dist = g
+                .surface()
+                .distance_within(face, want.abs())
+                .unwrap_or(want.abs());
+            acc.off_surface = acc.off_surface.max(dist / want.abs());
+        }
+    }
+    Some(acc)
+}
+
+/// Every (mesh, vertex) a FAP moves at any of `amplitudes`, exactly (any nonzero offset).
+pub fn moved(ctx: &Context, eval: &Evaluator, fap: u8, amplitudes: &[f64]) -> BTreeSet<(MeshId, u32)> {
+    let mut out = BTreeSet::new();
+    for &f in amplitudes {
+        let faps = single(fap, f);
+        for g in &ctx.meshes {
+            let offs = eval.mesh_offsets(&g.target, g.world.len(), &faps);
+            for (i, o) in offs.iter().enumerate() {
+                if o.iter().any(|c| *c != 0.0) {
+                    out.insert((g.id, i as u32));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Triangles that close an opening: every vertex on one of the two chains of a pair of contours
+/// (the upper and lower inner lip, the upper and lower lid), and some vertex on each. They are not
+/// skin, so fold-over counts leave them out.
+pub fn opening_triangles(ctx: &Context, mesh: MeshId, pairs: &[(&[FpId], &[FpId])]) -> BTreeSet<u32> {
+    let mut out = BTreeSet::new();
+    let Some(g) = ctx.mesh(mesh) else { return out };
+    for (a, b) in pairs {
+        let (Some(ca), Some(cb)) = (region::chain(ctx, mesh, a), region::chain(ctx, mesh, b)) else {
+            continue;
+        };
+        let sa: BTreeSet<u32> = ca.vertices.iter().copied().collect();
+        let sb: BTreeSet<u32> = cb.vertices.iter().copied().collect();
+        for (t, tri) in g.triangles.iter().enumerate() {
+            let in_a = tri.iter().any(|v| sa.contains(v));
+            let in_b = tri.iter().any(|v| sb.contains(v));
+            let all = tri.iter().all(|v| sa.contains(v) || sb.contains(v));
+            if in_a && in_b && all {
+                out.insert(t as u32);
+            }
+        }
+    }
+    out
+}
+
+/// The standard openings of a face: inner lips, and each eye's lids.
+pub fn face_openings(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
+    let f = |g, i| FpId::new(g, i);
+    let ui = [f(2, 5), f(2, 7), f(2, 2), f(2, 6), f(2, 4)];
+    let li = [f(2, 5), f(2, 9), f(2, 3), f(2, 8), f(2, 4)];
+    let ul = [f(3, 11), f(3, 1), f(3, 7)];
+    let ll = [f(3, 11), f(3, 3), f(3, 7)];
+    let ur = [f(3, 12), f(3, 2), f(3, 8)];
+    let lr = [f(3, 12), f(3, 4), f(3, 8)];
+    opening_triangles(
+        ctx,
+        mesh,
+        &[(&ui[..], &li[..]), (&ul[..], &ll[..]), (&ur[..], &lr[..])],
+    )
+}
+
+/// Triangles whose normal turns by more than 90° between `before` and `after` (world
+/// positions per mesh), leaving out `skip` (mesh, triangle) and triangles that do not move.
+pub fn normal_flips(
+    ctx: &Context,
+    before: &[Vec<DVec3>],
+    after: &[Vec<DVec3>],
+    skip: &BTreeSet<(MeshId, u32)>,
+) -> Vec<(MeshId, u32)> {
+    let mut out = Vec::new();
+    for g in &ctx.meshes {
+        let (Some(b), Some(a)) = (before.get(g.id.0 as usize), after.get(g.id.0 as usize)) else {
+            continue;
+        };
+        for (t, tri) in g.triangles.iter().enumerate() {
+            if skip.contains(&(g.id, t as u32)) {
+                continue;
+            }
+            let [i, j, k] = tri.map(|v| v as usize);
+            if b[i] == a[i] && b[j] == a[j] && b[k] == a[k] {
+                continue;
+            }
+            let n0 = (b[j] - b[i]).cross(b[k] - b[i]);
+            let n1 = (a[j] - a[i]).cross(a[k] - a[i]);
+            if n0.dot(n1) < 0.0 {
+                out.push((g.id, t as u32));
+            }
+        }
+    }
+    out
+}
+
+/// The worst distance of a moved vertex from the neutral surface of its mesh, relative to
+/// `displacement` (the FAP's displacement F·FAPU).
+pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64) -> f64 {
+    let mut worst: f64 = 0.0;
+    for g in &ctx.meshes {
+        let Some(a) = after.get(g.id.0 as usize) else { continue };
+        for (i, p) in a.iter().enumerate() {
+            if *p == g.world[i] {
+                continue;
+            }
+            let face = ctx.frame.to_face(*p);
+            let d = g
+                .surface()
+                .distance_within(face, displacement.abs())
+                .unwrap_or(displacement.abs());
+            worst = worst.max(d / displacement.abs());
+        }
+    }
+    worst
+}
+
+/// For each vertex of a mesh, its mirror image (x → −x in the face frame) when one lies within
+/// `tol` (world units); `None` when some vertex has none.
+pub fn mirror_map(ctx: &Context, mesh: MeshId, tol: f64) -> Option<Vec<u32>> {
+    let g = ctx.mesh(mesh)?;
+    let mut order: Vec<u32> = (0..g.face.len() as u32).collect();
+    order.sort_by(|a, b| g.face[*a as usize].x.total_cmp(&g.face[*b as usize].x));
+    let xs: Vec<f64> = order.iter().map(|&i| g.face[i as usize].x).collect();
+    let mut map = Vec::with_capacity(g.face.len());
+    for q in &g.face {
+        let m = DVec3::new(-q.x, q.y, q.z);
+        let lo = xs.partition_point(|x| *x < m.x - tol);
+        let hi = xs.partition_point(|x| *x <= m.x + tol);
+        let best = order[lo..hi]
+            .iter()
+            .map(|&j| (g.face[j as usize].distance(m), j))
+            .filter(|(d, _)| *d <= tol)
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
+        map.push(best.1);
+    }
+    Some(map)
+}
+
+/// How well FAP `right` mirrors FAP `left` at amplitude `f`: the worst difference between a
+/// vertex's face-frame offset under `left` and the x-mirrored offset of its mirror vertex under
+/// `right`, relative to `scale` (the FAP's displacement F·FAPU).
+pub fn mirror_error(
+    ctx: &Context,
+    eval: &Evaluator,
+    mesh: MeshId,
+    map: &[u32],
+    left: u8,
+    right: u8,
+    f: f64,
+    scale: f64,
+) -> f64 {
+    let Some(g) = ctx.mesh(mesh) else { return f64::INFINITY };
+    let off = |fap: u8| -> Vec<DVec3> {
+        let pos = deform(ctx, eval, &single(fap, f));
+        pos[mesh.0 as usize]
+            .iter()
+            .zip(&g.world)
+            .map(|(p, q)| ctx.frame.dir_to_face(*p - *q))
+            .collect()
+    };
+    let l = off(left);
+    let r = off(right);
+    let mut worst: f64 = 0.0;
+    for (i, d) in l.iter().enumerate() {
+        let Some(&j) = map.get(i) else { return f64::INFINITY };
+        let m = r[j as usize];
+        let mirrored = DVec3::new(-m.x, m.y, m.z);
+        worst = worst.max((*d - mirrored).length() / scale.abs());
+    }
+    worst
+}
+
+/// The tables' total size: (tables, mesh entries, vertex entries, displacement vectors).
+pub fn table_size(tables: &FaceDefTables) -> (usize, usize, usize, usize) {
+    let meshes: usize = tables.tables.iter().map(|t| t.meshes.len()).sum();
+    let verts: usize = tables
+        .tables
+        .iter()
+        .flat_map(|t| &t.meshes)
+        .map(|m| m.indices.len())
+        .sum();
+    let disp: usize = tables
+        .tables
+        .iter()
+        .flat_map(|t| &t.meshes)
+        .map(|m| m.displacements.len())
+        .sum();
+    (tables.tables.len(), meshes, verts, disp)
+}

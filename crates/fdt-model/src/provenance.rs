@@ -1,0 +1,106 @@
+//! Provenance: why each vertex moves under each FAP, so a report can explain a table.
+
+use fdt_semantics::FpId;
+use fdt_semantics::fap_impl::MoveKind;
+use serde::Serialize;
+
+/// Why one vertex is in a FAP's table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "why", rename_all = "snake_case")]
+pub enum Why {
+    /// It is the FAP's feature point: it moves by exactly the FAP.
+    FeaturePoint {
+        /// The FP.
+        fp: FpId,
+    },
+    /// It lies in the FAP's region and follows the FP with this weight.
+    Weighted {
+        /// The weight, in (0, 1].
+        weight: f64,
+    },
+    /// Its object moves rigidly with the FP (the lower teeth with the jaw).
+    Rigid {
+        /// The object's role.
+        role: String,
+    },
+    /// It turns with a rotated group by this fraction of the angle.
+    Rotated {
+        /// Fraction of the FP's angle.
+        weight: f64,
+    },
+    /// It moves because a high-level FAP (viseme, expression) combines low-level FAPs.
+    Combined {
+        /// The low-level FAPs and their amplitudes, in FAP order.
+        faps: Vec<(u8, f64)>,
+    },
+}
+
+/// One vertex's entry.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VertexWhy {
+    /// The mesh's table target name.
+    pub target: String,
+    /// The vertex index in that mesh.
+    pub vertex: u32,
+    /// Why it moves.
+    pub why: Why,
+}
+
+/// What one FAP's table is made of and why.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct FapProvenance {
+    /// The FAP.
+    pub fap: u8,
+    /// The viseme/expression number for FAPs 1 and 2, 1 otherwise.
+    pub high_level_select: u8,
+    /// The kind of movement (none for high-level FAPs).
+    pub kind: Option<MoveKind>,
+    /// The driving FP.
+    pub fp: Option<FpId>,
+    /// The region, in words (its bounds, seam and excluded contours).
+    pub region: String,
+    /// Every vertex in the table, in (target, vertex) order.
+    pub vertices: Vec<VertexWhy>,
+    /// Interval borders chosen, and why (crossings, merges, refinements).
+    pub notes: Vec<String>,
+}
+
+impl FapProvenance {
+    /// An empty record for one FAP.
+    pub fn new(fap: u8, kind: Option<MoveKind>, fp: Option<FpId>) -> FapProvenance {
+        FapProvenance {
+            fap,
+            high_level_select: 1,
+            kind,
+            fp,
+            ..FapProvenance::default()
+        }
+    }
+
+    /// Sorts the vertices by (target, vertex) so output does not depend on how they were found.
+    pub fn sort(&mut self) {
+        self.vertices
+            .sort_by(|a, b| a.target.cmp(&b.target).then(a.vertex.cmp(&b.vertex)));
+    }
+}
+
+/// The provenance of every compiled table, in table order.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Provenance {
+    /// One record per table.
+    pub faps: Vec<FapProvenance>,
+}
+
+impl Provenance {
+    /// Why `vertex` of `target` moves under FAP `fap` (and `high_level_select`), if it does.
+    pub fn why(&self, fap: u8, high_level_select: u8, target: &str, vertex: u32) -> Option<&Why> {
+        let rec = self
+            .faps
+            .iter()
+            .find(|r| r.fap == fap && r.high_level_select == high_level_select)?;
+        rec.vertices
+            .binary_search_by(|v| v.target.as_str().cmp(target).then(v.vertex.cmp(&vertex)))
+            .ok()
+            .map(|i| &rec.vertices[i].why)
+    }
+}

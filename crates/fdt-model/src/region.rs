@@ -1,0 +1,514 @@
+//! Regions bounded by feature points, respecting the face's openings.
+//!
+//! A FAP's region (design.md §4) is built from its [`RegionSpec`]:
+//!
+//! 1. the polygon of the bounding FPs in the face's frontal projection (face x, y), grown by the
+//!    margin about its centroid;
+//! 2. the seam: the contour FPs (the inner lip line, an eyelid margin) joined by shortest paths
+//!    along mesh edges, so the seam is a chain of real mesh edges even where the opening is
+//!    closed by triangles; within the seam's x extent the region keeps only its side of it;
+//! 3. the excluded contours (the opposite lip or lid), whose chain vertices never belong to the
+//!    region and are never crossed;
+//! 4. a flood fill over mesh edges from the FP through vertices that pass 1–3: a vertex that
+//!    passes the tests but is reached only across an opening, or lies on the back of the head
+//!    behind the polygon, stays out.
+//!
+//! Membership is exact: a vertex outside the region gets no table entry at all.
+
+use crate::compile::NotImplemented;
+use crate::context::Context;
+use crate::weights::{self, WeightField};
+use fdt_scene::MeshId;
+use fdt_semantics::FpId;
+use fdt_semantics::fap_impl::{FapImpl, RegionSpec, Side, WeightFn};
+use glam::{DVec2, DVec3};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+
+/// A region vertex and its weight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RegionVertex {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// Index into the mesh's positions.
+    pub vertex: u32,
+    /// Its weight in (0, 1]; the FP has 1.
+    pub weight: f64,
+}
+
+/// A seam chain: mesh vertices along a contour of FPs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// The FPs used (those the model has).
+    pub fps: Vec<FpId>,
+    /// The vertices in order along the contour.
+    pub vertices: Vec<u32>,
+    /// Their frontal projection (face x, y).
+    pub polyline: Vec<DVec2>,
+}
+
+impl Chain {
+    /// The chain's x extent.
+    pub fn x_span(&self) -> (f64, f64) {
+        self.polyline
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p.x), hi.max(p.x))
+            })
+    }
+
+    /// The contour's y at `x` (the segment nearest in y to `near_y`), when `x` is within the
+    /// chain's extent.
+    pub fn y_at(&self, x: f64, near_y: f64) -> Option<f64> {
+        let mut best: Option<f64> = None;
+        for w in self.polyline.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let (lo, hi) = if a.x <= b.x { (a, b) } else { (b, a) };
+            if x < lo.x || x > hi.x {
+                continue;
+            }
+            let y = if hi.x - lo.x > 0.0 {
+                lo.y + (hi.y - lo.y) * (x - lo.x) / (hi.x - lo.x)
+            } else {
+                lo.y.max(hi.y)
+            };
+            if best.is_none_or(|by| (y - near_y).abs() < (by - near_y).abs()) {
+                best = Some(y);
+            }
+        }
+        best
+    }
+}
+
+/// A FAP's region on the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    /// The FAP.
+    pub fap: u8,
+    /// The FP the FAP moves.
+    pub fp: FpId,
+    /// Its world position.
+    pub fp_world: DVec3,
+    /// The vertex it is (or the nearest vertex of the objects).
+    pub fp_vertex: (MeshId, u32),
+    /// The grown polygon in the frontal projection (empty for whole-object regions).
+    pub polygon: Vec<DVec2>,
+    /// The bounding FPs used.
+    pub bounds: Vec<FpId>,
+    /// The seam and the side kept.
+    pub seam: Option<(Chain, Side)>,
+    /// The excluded contours.
+    pub excluded: Vec<Chain>,
+    /// Every member with weight > 0, sorted by (mesh, vertex).
+    pub vertices: Vec<RegionVertex>,
+    /// Decisions, in words (FPs the model lacks, fallbacks).
+    pub notes: Vec<String>,
+}
+
+impl Region {
+    /// The region in words, for provenance and reports.
+    pub fn describe(&self) -> String {
+        let fps = |l: &[FpId]| {
+            l.iter()
+                .map(|f| f.to_string())
+                .collect::<Vec<_>>()
+                .join("–")
+        };
+        let mut s = if self.bounds.is_empty() {
+            "the whole object".to_string()
+        } else {
+            format!("polygon {}", fps(&self.bounds))
+        };
+        if let Some((c, side)) = &self.seam {
+            s.push_str(&format!(
+                "; {} the seam {} ({} mesh vertices)",
+                match side {
+                    Side::Above => "above",
+                    Side::Below => "below",
+                },
+                fps(&c.fps),
+                c.vertices.len()
+            ));
+        }
+        for c in &self.excluded {
+            s.push_str(&format!(
+                "; never across {} ({} mesh vertices)",
+                fps(&c.fps),
+                c.vertices.len()
+            ));
+        }
+        s.push_str(&format!("; {} vertices", self.vertices.len()));
+        s
+    }
+
+    /// True when (mesh, vertex) is a member.
+    pub fn contains(&self, mesh: MeshId, vertex: u32) -> bool {
+        self.vertices
+            .binary_search_by(|v| (v.mesh, v.vertex).cmp(&(mesh, vertex)))
+            .is_ok()
+    }
+}
+
+/// Even–odd point-in-polygon test.
+pub fn inside_polygon(poly: &[DVec2], p: DVec2) -> bool {
+    let n = poly.len();
+    if n < 3 {
+        return false;
+    }
+    let mut inside = false;
+    let mut j = n - 1;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[j]);
+        if (a.y > p.y) != (b.y > p.y) {
+            let x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+        j = i;
+    }
+    inside
+}
+
+/// The polygon of `bounds` in the frontal projection, grown by `margin` about its centroid.
+/// Returns the points and the FPs used; FPs the model lacks are skipped.
+pub fn polygon(ctx: &Context, bounds: &[FpId], margin: f64) -> (Vec<DVec2>, Vec<FpId>) {
+    let mut pts = Vec::new();
+    let mut used = Vec::new();
+    for &b in bounds {
+        if let Some(p) = ctx.fp_face(b) {
+            pts.push(p.truncate());
+            used.push(b);
+        }
+    }
+    if pts.is_empty() {
+        return (pts, used);
+    }
+    let c = pts.iter().copied().sum::<DVec2>() / pts.len() as f64;
+    let k = 1.0 + margin.max(-0.9);
+    (pts.iter().map(|p| c + (*p - c) * k).collect(), used)
+}
+
+/// The chain of mesh vertices along a contour of FPs on `mesh` (shortest edge paths between
+/// consecutive FPs the model has). `None` with fewer than two of them.
+pub fn chain(ctx: &Context, mesh: MeshId, contour: &[FpId]) -> Option<Chain> {
+    let g = ctx.mesh(mesh)?;
+    let mut fps = Vec::new();
+    let mut ends = Vec::new();
+    for &f in contour {
+        if ctx.fp(f).is_some()
+            && let Some((m, v)) = ctx.fp_vertex(f, &[mesh])
+            && m == mesh
+        {
+            fps.push(f);
+            ends.push(v);
+        }
+    }
+    if ends.len() < 2 {
+        return None;
+    }
+    let topo = g.topology();
+    let mut vertices: Vec<u32> = vec![ends[0]];
+    for w in ends.windows(2) {
+        let path = topo.shortest_path(&g.world, w[0], w[1])?;
+        vertices.extend(path.into_iter().skip(1));
+    }
+    let polyline = vertices
+        .iter()
+        .map(|&v| g.face[v as usize].truncate())
+        .collect();
+    Some(Chain {
+        mesh,
+        fps,
+        vertices,
+        polyline,
+    })
+}
+
+fn missing_fp(ctx: &Context, fp: FpId) -> NotImplemented {
+    match ctx.model.absent_feature_points.get(&fp) {
+        Some(why) => NotImplemented::new(format!("feature point {fp} is absent: {why}")),
+        None => NotImplemented::new(format!(
+            "feature point {fp} is not given in the semantics file"
+        )),
+    }
+}
+
+/// The meshes of an entry's objects (roles), or why there are none.
+pub fn object_meshes(ctx: &Context, entry: &FapImpl) -> Result<Vec<MeshId>, NotImplemented> {
+    let mut meshes = Vec::new();
+    let mut missing = Vec::new();
+    for role in &entry.objects {
+        let m = ctx.role_meshes(role);
+        if m.is_empty() {
+            missing.push(role.as_str());
+        }
+        meshes.extend(m);
+    }
+    meshes.sort();
+    meshes.dedup();
+    if meshes.is_empty() {
+        return Err(NotImplemented::new(format!(
+            "the model has no {} object",
+            missing
+                .iter()
+                .map(|r| format!("`{r}`"))
+                .collect::<Vec<_>>()
+                .join(" or ")
+        )));
+    }
+    Ok(meshes)
+}
+
+/// Builds a FAP's region and the weights of its vertices.
+pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<Region, NotImplemented> {
+    let fp = entry
+        .fp
+        .ok_or_else(|| NotImplemented::new("the entry names no feature point (`fp`)"))?;
+    let fp_world = ctx.fp(fp).ok_or_else(|| missing_fp(ctx, fp))?;
+    let meshes = object_meshes(ctx, entry)?;
+    let fp_vertex = ctx
+        .fp_vertex(fp, &meshes)
+        .ok_or_else(|| NotImplemented::new("its objects have no vertices"))?;
+    match &entry.region {
+        Some(spec) => build_bounded(ctx, fap, entry, spec, fp, fp_world, fp_vertex, &meshes),
+        None => Ok(build_whole(ctx, fap, entry, fp, fp_world, fp_vertex, &meshes)),
+    }
+}
+
+/// A region that is every vertex of the objects, weighted by a radial or constant function.
+fn build_whole(
+    ctx: &Context,
+    fap: u8,
+    entry: &FapImpl,
+    fp: FpId,
+    fp_world: DVec3,
+    fp_vertex: (MeshId, u32),
+    meshes: &[MeshId],
+) -> Region {
+    let unit = ctx.unit(entry);
+    let mut vertices = Vec::new();
+    for &m in meshes {
+        let Some(g) = ctx.mesh(m) else { continue };
+        for (i, p) in g.world.iter().enumerate() {
+            let w = if (m, i as u32) == fp_vertex {
+                1.0
+            } else {
+                match entry.weight {
+                    WeightFn::Radial { radius } => weights::radial(p.distance(fp_world), radius * unit),
+                    _ => 1.0,
+                }
+            };
+            if w > 0.0 {
+                vertices.push(RegionVertex {
+                    mesh: m,
+                    vertex: i as u32,
+                    weight: w,
+                });
+            }
+        }
+    }
+    Region {
+        fap,
+        fp,
+        fp_world,
+        fp_vertex,
+        polygon: Vec::new(),
+        bounds: Vec::new(),
+        seam: None,
+        excluded: Vec::new(),
+        vertices,
+        notes: Vec::new(),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_bounded(
+    ctx: &Context,
+    fap: u8,
+    entry: &FapImpl,
+    spec: &RegionSpec,
+    fp: FpId,
+    fp_world: DVec3,
+    fp_vertex: (MeshId, u32),
+    meshes: &[MeshId],
+) -> Result<Region, NotImplemented> {
+    let mut notes = Vec::new();
+    let (poly, used) = polygon(ctx, &spec.bounds, spec.margin);
+    let lacking: Vec<String> = spec
+        .bounds
+        .iter()
+        .filter(|b| !used.contains(b))
+        .map(|b| b.to_string())
+        .collect();
+    if poly.len() < 3 {
+        return Err(NotImplemented::new(format!(
+            "its region needs at least 3 of the bounding feature points {}; the model lacks {}",
+            spec.bounds
+                .iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            lacking.join(", ")
+        )));
+    }
+    if !lacking.is_empty() {
+        notes.push(format!(
+            "region bounded without {} (not given)",
+            lacking.join(", ")
+        ));
+    }
+    let fp_face = ctx.frame.to_face(fp_world);
+    if !inside_polygon(&poly, fp_face.truncate()) {
+        return Err(NotImplemented::new(format!(
+            "feature point {fp} lies outside its region polygon {} on this model; override `faps.{fap}.region.bounds` or `margin`",
+            used.iter().map(|b| b.to_string()).collect::<Vec<_>>().join("–")
+        )));
+    }
+    let home = fp_vertex.0;
+    let seam = match &spec.seam {
+        Some(s) => match chain(ctx, home, &s.contour) {
+            Some(c) => Some((c, s.side)),
+            None => {
+                notes.push("seam contour not found on the mesh: no seam".to_string());
+                None
+            }
+        },
+        None => None,
+    };
+    let excluded: Vec<Chain> = spec
+        .exclude
+        .iter()
+        .filter_map(|c| chain(ctx, home, c))
+        .collect();
+    let mut blocked: BTreeSet<(MeshId, u32)> = excluded
+        .iter()
+        .flat_map(|c| c.vertices.iter().map(move |&v| (c.mesh, v)))
+        .collect();
+    blocked.remove(&fp_vertex);
+
+    let eps = 1e-9 * ctx.face_scale();
+    let seam_ref = seam.as_ref();
+    let passes = |m: MeshId, v: u32| -> bool {
+        if blocked.contains(&(m, v)) {
+            return false;
+        }
+        let Some(g) = ctx.mesh(m) else { return false };
+        let q = g.face[v as usize];
+        if !inside_polygon(&poly, q.truncate()) {
+            return false;
+        }
+        if let Some((c, side)) = seam_ref {
+            let (lo, hi) = c.x_span();
+            if q.x >= lo
+                && q.x <= hi
+                && let Some(cy) = c.y_at(q.x, q.y)
+            {
+                let ok = match side {
+                    Side::Above => q.y >= cy - eps,
+                    Side::Below => q.y <= cy + eps,
+                };
+                if !ok && !(c.mesh == m && c.vertices.contains(&v)) {
+                    return false;
+                }
+            }
+        }
+        true
+    };
+
+    // Flood fill from the FP over its mesh, then into other meshes of the objects through
+    // vertices coincident with reached ones (meshes split along seams).
+    let mut reached: BTreeSet<(MeshId, u32)> = BTreeSet::new();
+    let mut queue: VecDeque<(MeshId, u32)> = VecDeque::new();
+    reached.insert(fp_vertex);
+    queue.push_back(fp_vertex);
+    let flood = |reached: &mut BTreeSet<(MeshId, u32)>, queue: &mut VecDeque<(MeshId, u32)>| {
+        while let Some((m, v)) = queue.pop_front() {
+            let Some(g) = ctx.mesh(m) else { continue };
+            for &w in g.topology().neighbours(v) {
+                if !reached.contains(&(m, w)) && passes(m, w) {
+                    reached.insert((m, w));
+                    queue.push_back((m, w));
+                }
+            }
+        }
+    };
+    flood(&mut reached, &mut queue);
+    for &m in meshes.iter().filter(|&&m| m != home) {
+        let Some(g) = ctx.mesh(m) else { continue };
+        let keys: BTreeMap<[u64; 3], ()> = reached
+            .iter()
+            .filter_map(|&(rm, rv)| ctx.mesh(rm).map(|rg| rg.world[rv as usize]))
+            .map(|p| ([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()], ()))
+            .collect();
+        for (i, p) in g.world.iter().enumerate() {
+            let k = [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()];
+            if keys.contains_key(&k) && passes(m, i as u32) && reached.insert((m, i as u32)) {
+                queue.push_back((m, i as u32));
+            }
+        }
+        flood(&mut reached, &mut queue);
+    }
+
+    let field = WeightField::new(ctx, entry, &poly, fp_face, seam.as_ref());
+    let mut vertices = Vec::with_capacity(reached.len());
+    for (m, v) in reached {
+        let Some(g) = ctx.mesh(m) else { continue };
+        let w = if (m, v) == fp_vertex {
+            1.0
+        } else {
+            field.weight(g.face[v as usize], g.world[v as usize], fp_world)
+        };
+        if w > 0.0 {
+            vertices.push(RegionVertex {
+                mesh: m,
+                vertex: v,
+                weight: w,
+            });
+        }
+    }
+    Ok(Region {
+        fap,
+        fp,
+        fp_world,
+        fp_vertex,
+        polygon: poly,
+        bounds: used,
+        seam,
+        excluded,
+        vertices,
+        notes,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_in_polygon() {
+        let sq = [
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(1.0, 1.0),
+            DVec2::new(0.0, 1.0),
+        ];
+        assert!(inside_polygon(&sq, DVec2::new(0.5, 0.5)));
+        assert!(!inside_polygon(&sq, DVec2::new(1.5, 0.5)));
+        assert!(!inside_polygon(&sq[..2], DVec2::new(0.5, 0.0)));
+    }
+
+    #[test]
+    fn chain_y_at() {
+        let c = Chain {
+            mesh: MeshId(0),
+            fps: vec![],
+            vertices: vec![0, 1, 2],
+            polyline: vec![DVec2::new(-1.0, 0.0), DVec2::new(0.0, -1.0), DVec2::new(1.0, 0.0)],
+        };
+        assert_eq!(c.x_span(), (-1.0, 1.0));
+        assert_eq!(c.y_at(0.5, 0.0), Some(-0.5));
+        assert_eq!(c.y_at(2.0, 0.0), None);
+    }
+}

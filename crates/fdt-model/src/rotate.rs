@@ -1,0 +1,609 @@
+//! The rotation modeler: eyelids (FAPs 19–22) about the horizontal axis through the eyeball
+//! centre, the jaw (FAP 3) about the axis through the jaw corners 2.13–2.14.
+//!
+//! (modelB's file.) A rotation FAP is specified by its FP's motion: the FP moves by F·FAPU along
+//! the FAP's direction (down for an upper lid and the chin, up for a lower lid). The FP lies on a
+//! circle about the axis, so that displacement fixes the angle exactly ([`AngleLaw`]); every other
+//! vertex of the group turns by its weight times that angle. The true path of a vertex is an arc,
+//! the table is piecewise linear in F: [`choose_borders`] splits the amplitude range where
+//! linear interpolation would leave the arc by more than the tolerance (and, for eyelids, where a
+//! chord would cut into the eyeball).
+
+use crate::pivot::{EyePivot, PivotSource as PivotSource2, Sphere};
+use fdt_scene::{MeshId, Scene};
+use fdt_semantics::fap_impl::{Axis as FaceAxis, FapImpl, PivotSource};
+use fdt_semantics::standard::standard;
+use fdt_semantics::{FaceModel, FpId, Role};
+use fdt_table::FaceDefMesh;
+use glam::{DMat3, DQuat, DVec3};
+use std::collections::BTreeMap;
+
+/// How the rotation angle follows from the amplitude: the FP at `fp` must move by `d = F·unit`
+/// along `direction` when it turns about the axis (`origin`, `axis`).
+///
+/// With r the FP's offset perpendicular to the axis, A = r·dir and B = (axis × r)·dir, the FP's
+/// displacement along dir after a turn θ is A·cos θ + B·sin θ − A. Solving for θ gives
+/// θ = ψ − σ·acos((A + d)/ρ), ρ = √(A² + B²), ψ = atan2(B, A), σ = sign ψ: the branch through
+/// θ = 0. The displacement is reachable while |A + d| ≤ ρ; beyond that the FP would have to leave
+/// its circle. Near that end the FP moves across the FAP direction (the angle grows like a square
+/// root of F), which no piecewise-linear table can follow, so the movement stops where the FP's
+/// path turns [`STOP_ANGLE_DEG`] from the FAP direction: |A + d| ≤ ρ·sin(STOP_ANGLE).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AngleLaw {
+    a: f64,
+    rho: f64,
+    psi: f64,
+    sigma: f64,
+    unit: f64,
+}
+
+impl AngleLaw {
+    /// The law for an FP at `fp` driven along `direction` (unit) by `unit` per FAP unit, turning
+    /// about the axis through `origin` along `axis` (unit). `None` when the FP lies on the axis or
+    /// its circle is perpendicular to the direction (the FAP cannot move it by rotation).
+    pub fn new(origin: DVec3, axis: DVec3, fp: DVec3, direction: DVec3, unit: f64) -> Option<Self> {
+        let axis = axis.try_normalize()?;
+        let dir = direction.try_normalize()?;
+        let off = fp - origin;
+        let r = off - axis * off.dot(axis);
+        let a = r.dot(dir);
+        let b = axis.cross(r).dot(dir);
+        let rho = (a * a + b * b).sqrt();
+        if !(rho > 0.0) || !unit.is_finite() || unit <= 0.0 || b.abs() < 1e-9 * r.length() {
+            return None;
+        }
+        let psi = b.atan2(a);
+        Some(AngleLaw {
+            a,
+            rho,
+            psi,
+            sigma: psi.signum(),
+            unit,
+        })
+    }
+
+    /// The angle (radians, right-handed about the axis) for amplitude `f`, clamped at the extreme.
+    pub fn theta(&self, f: f64) -> f64 {
+        let lim = stop_limit();
+        let c = ((self.a + f * self.unit) / self.rho).clamp(-lim, lim);
+        self.psi - self.sigma * c.acos()
+    }
+
+    /// The amplitudes between which the FP's displacement is reachable by turning (the FP reaches
+    /// the point of its circle farthest along, or against, the direction).
+    pub fn reachable(&self) -> (f64, f64) {
+        let r = self.rho * stop_limit();
+        ((-r - self.a) / self.unit, (r - self.a) / self.unit)
+    }
+}
+
+/// How far (degrees) from the FAP direction the FP's path may turn before the rotation stops:
+/// at 80° the lid or chin is within 1.5 % of the end of its arc.
+pub const STOP_ANGLE_DEG: f64 = 80.0;
+
+fn stop_limit() -> f64 {
+    // At cos(θ − ψ) = c the FP's path makes an angle with the direction whose cosine is
+    // √(1 − c²); that angle reaches STOP_ANGLE at |c| = sin(STOP_ANGLE).
+    STOP_ANGLE_DEG.to_radians().sin()
+}
+
+/// One vertex of a rotated group.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GroupVertex {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// Index into the mesh's positions.
+    pub vertex: u32,
+    /// Its neutral world position.
+    pub world: DVec3,
+    /// The fraction of the FP's angle it turns by (1 for rigid objects).
+    pub weight: f64,
+    /// Extra bound on its table error (world units): the eyelid's clearance above the eyeball.
+    pub max_error: f64,
+}
+
+/// A rotation of a weighted vertex group about a fixed axis, driven by an [`AngleLaw`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rotation {
+    /// A point of the axis (world).
+    pub origin: DVec3,
+    /// The unit axis (world).
+    pub axis: DVec3,
+    /// The angle as a function of the amplitude.
+    pub law: AngleLaw,
+    /// The vertices.
+    pub group: Vec<GroupVertex>,
+}
+
+impl Rotation {
+    /// The true world position of group vertex `i` at amplitude `f`.
+    pub fn position(&self, i: usize, f: f64) -> DVec3 {
+        let v = &self.group[i];
+        let q = DQuat::from_axis_angle(self.axis, v.weight * self.law.theta(f));
+        self.origin + q * (v.world - self.origin)
+    }
+
+    /// The world displacement of every vertex at amplitude `f`.
+    pub fn displacements(&self, f: f64) -> Vec<DVec3> {
+        (0..self.group.len())
+            .map(|i| self.position(i, f) - self.group[i].world)
+            .collect()
+    }
+}
+
+/// The result of [`choose_borders`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Borders {
+    /// Interval borders (FAP units), increasing, containing 0 and the range's ends.
+    pub borders: Vec<i32>,
+    /// The largest distance, over all vertices and sampled amplitudes, between the linear
+    /// interpolation and the true arc (world units).
+    pub max_error: f64,
+}
+
+/// Samples per interval at which the interpolation is compared with the arc.
+const SAMPLES: usize = 16;
+/// At most this many intervals.
+const MAX_INTERVALS: usize = 64;
+
+/// Chooses interval borders over `range` so that, at every sampled amplitude, every vertex's
+/// interpolated position lies within `tolerance` (and its own `max_error`) of its true position.
+/// Intervals are split at their worst sample until they comply or are one unit wide.
+pub fn choose_borders(rot: &Rotation, range: [i32; 2], tolerance: f64) -> Borders {
+    choose_borders_by(|f| rot.displacements(f), &bounds_of(rot, tolerance), range)
+}
+
+/// Per-vertex error bounds: the tolerance, or the vertex's own tighter bound.
+fn bounds_of(rot: &Rotation, tolerance: f64) -> Vec<f64> {
+    rot.group
+        .iter()
+        .map(|v| tolerance.min(v.max_error).max(0.0))
+        .collect()
+}
+
+/// How far linear interpolation over `[a, b]` strays from the true path, at [`SAMPLES`] points.
+#[derive(Debug, Clone, Copy)]
+struct Assessment {
+    /// Largest error / bound over vertices and samples.
+    ratio: f64,
+    /// Largest error (world units).
+    error: f64,
+    /// The amplitude of the worst ratio.
+    at: i32,
+}
+
+/// [`choose_borders`] over any path: `path(f)` gives every vertex's displacement at amplitude
+/// `f`, `bound[i]` the largest error allowed for vertex `i`. Also used for high-level tables.
+pub fn choose_borders_by(
+    path: impl Fn(f64) -> Vec<DVec3>,
+    bound: &[f64],
+    range: [i32; 2],
+) -> Borders {
+    let (lo, hi) = (range[0].min(0), range[1].max(0));
+    let mut borders: Vec<i32> = vec![lo, 0, hi];
+    borders.dedup();
+    let mut at_border: BTreeMap<i32, Vec<DVec3>> = BTreeMap::new();
+    let mut memo: BTreeMap<(i32, i32), Assessment> = BTreeMap::new();
+    let mut assess = |a: i32, b: i32| -> Assessment {
+        if let Some(x) = memo.get(&(a, b)) {
+            return *x;
+        }
+        let da = at_border.entry(a).or_insert_with(|| path(a as f64)).clone();
+        let db = at_border.entry(b).or_insert_with(|| path(b as f64)).clone();
+        let mut worst = Assessment {
+            ratio: 0.0,
+            error: 0.0,
+            at: a,
+        };
+        for s in 1..SAMPLES {
+            let t = s as f64 / SAMPLES as f64;
+            let f = a as f64 + t * (b - a) as f64;
+            let truth = path(f);
+            let mut ratio = 0.0_f64;
+            for (i, tr) in truth.iter().enumerate() {
+                let (Some(pa), Some(pb)) = (da.get(i), db.get(i)) else {
+                    continue;
+                };
+                let e = (*pa + (*pb - *pa) * t - *tr).length();
+                worst.error = worst.error.max(e);
+                let bnd = bound.get(i).copied().unwrap_or(0.0);
+                let r = if bnd > 0.0 {
+                    e / bnd
+                } else if e > 0.0 {
+                    f64::INFINITY
+                } else {
+                    0.0
+                };
+                ratio = ratio.max(r);
+            }
+            if ratio > worst.ratio {
+                worst.ratio = ratio;
+                worst.at = f.round() as i32;
+            }
+        }
+        memo.insert((a, b), worst);
+        worst
+    };
+    while borders.len() <= MAX_INTERVALS {
+        let mut split: Option<(f64, i32)> = None;
+        for w in borders.windows(2) {
+            if w[1] - w[0] < 2 {
+                continue;
+            }
+            let x = assess(w[0], w[1]);
+            if x.ratio > 1.0 && split.is_none_or(|(r, _)| x.ratio > r) {
+                split = Some((x.ratio, x.at.clamp(w[0] + 1, w[1] - 1)));
+            }
+        }
+        let Some((_, at)) = split else { break };
+        let pos = borders.partition_point(|b| *b < at);
+        borders.insert(pos, at);
+    }
+    let max_error = borders
+        .windows(2)
+        .map(|w| assess(w[0], w[1]).error)
+        .fold(0.0_f64, f64::max);
+    Borders { borders, max_error }
+}
+
+/// Builds the FaceDefMesh tables of a rotation over the given borders: for each mesh touched,
+/// the vertices in index order, each interval's displacement per FAP unit in the mesh's local
+/// coordinates (the exact positions at the borders, so the table lies on the arc there).
+pub fn tables(scene: &Scene, rot: &Rotation, borders: &[i32]) -> Vec<FaceDefMesh> {
+    let at: Vec<Vec<DVec3>> = borders
+        .iter()
+        .map(|b| rot.displacements(*b as f64))
+        .collect();
+    let mut by_mesh: BTreeMap<MeshId, Vec<usize>> = BTreeMap::new();
+    for (i, v) in rot.group.iter().enumerate() {
+        by_mesh.entry(v.mesh).or_default().push(i);
+    }
+    let mut out = Vec::new();
+    for (mesh, mut members) in by_mesh {
+        if mesh.0 as usize >= scene.meshes.len() {
+            continue;
+        }
+        members.sort_by_key(|i| rot.group[*i].vertex);
+        members.dedup_by_key(|i| rot.group[*i].vertex);
+        // World displacements become local ones through the inverse of the mesh's linear part.
+        let lin = DMat3::from_mat4(scene.mesh_world_matrix(mesh));
+        let inv = if lin.determinant().abs() > 0.0 {
+            lin.inverse()
+        } else {
+            DMat3::IDENTITY
+        };
+        let mut table = FaceDefMesh {
+            target: scene.mesh_label(mesh),
+            borders: borders.to_vec(),
+            indices: Vec::with_capacity(members.len()),
+            displacements: Vec::with_capacity(members.len() * (borders.len() - 1)),
+        };
+        for i in members {
+            table.indices.push(rot.group[i].vertex);
+            for k in 0..borders.len() - 1 {
+                let width = (borders[k + 1] - borders[k]) as f64;
+                let d = inv * ((at[k + 1][i] - at[k][i]) / width);
+                table
+                    .displacements
+                    .push([d.x as f32, d.y as f32, d.z as f32]);
+            }
+        }
+        out.push(table);
+    }
+    out
+}
+
+/// The clearance bound of an eyelid vertex: a chord between two points of its arc must not dip
+/// into the eyeball, so its table error stays below half its height above the sphere.
+pub fn eyelid_clearance(world: DVec3, eyeball: &Sphere) -> f64 {
+    let h = (world - eyeball.centre).length() - eyeball.radius;
+    if h > 0.0 { 0.5 * h } else { f64::INFINITY }
+}
+
+/// A skin vertex of a rotation's region with its weight (from the region and weight modules).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeightedVertex {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// Index into the mesh's positions.
+    pub vertex: u32,
+    /// The fraction of the FP's angle it turns by.
+    pub weight: f64,
+}
+
+/// What the rotation modeler produced for one FAP.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RotateOutput {
+    /// One table per mesh moved, all on the same borders.
+    pub meshes: Vec<FaceDefMesh>,
+    /// The borders chosen.
+    pub borders: Vec<i32>,
+    /// The tolerance (world units) the borders were chosen for.
+    pub tolerance: f64,
+    /// The largest sampled departure of the table from the true arcs (world units).
+    pub max_error: f64,
+    /// The amplitudes within which the FP's displacement is reachable by turning.
+    pub reachable: (f64, f64),
+    /// The rotation itself (exact paths, for metrics and tests).
+    pub rotation: Rotation,
+    /// What the modeler decided, in words.
+    pub notes: Vec<String>,
+}
+
+/// Builds a rotation FAP (eyelids 19–22, jaw 3) from its implementation entry.
+///
+/// `skin` are the weighted vertices of the FAP's region (the region and weight modules compute
+/// them); the entry's `rotate.rigid` roles join with weight 1, and of its `rotate.lower_part`
+/// roles the vertices below the plane through the axis and the mouth line (between 2.2 and 2.3)
+/// join with weight 1, fading to 0 over a band above it. `eye` is the eyeball for eyelid FAPs
+/// (its sphere is the pivot; when it was fitted to an eye mesh, lid chords are kept out of it).
+pub fn build(
+    model: &FaceModel,
+    fap: u8,
+    entry: &FapImpl,
+    skin: &[WeightedVertex],
+    eye: Option<&EyePivot>,
+) -> Result<RotateOutput, String> {
+    let spec = entry
+        .rotate
+        .as_ref()
+        .ok_or_else(|| format!("FAP {fap}: the entry has no `rotate` table"))?;
+    let fp_id = entry
+        .fp
+        .ok_or_else(|| format!("FAP {fap}: a rotation needs the FP it moves (`fp`)"))?;
+    let fp = model.fp(fp_id).ok_or_else(|| {
+        format!("FAP {fap}: feature point {fp_id} is not given, so the angle cannot be measured")
+    })?;
+    let f = &model.frame;
+    let face_axis = |a: FaceAxis| {
+        let u = a.unit();
+        f.dir_to_world(DVec3::new(u[0], u[1], u[2]))
+    };
+    let mut notes = Vec::new();
+    let (origin, axis, sphere) = match &spec.pivot {
+        PivotSource::FpAxis { fps } => {
+            let a = model.fp(fps[0]);
+            let b = model.fp(fps[1]);
+            let (Some(a), Some(b)) = (a, b) else {
+                return Err(format!(
+                    "FAP {fap}: the rotation axis runs through {} and {}, and the model lacks {}",
+                    fps[0],
+                    fps[1],
+                    if a.is_none() { fps[0] } else { fps[1] }
+                ));
+            };
+            let axis = (b - a)
+                .try_normalize()
+                .ok_or_else(|| format!("FAP {fap}: {} and {} coincide", fps[0], fps[1]))?;
+            (a, axis, None)
+        }
+        PivotSource::Fp { fp: p } => {
+            let o = model
+                .fp(*p)
+                .ok_or_else(|| format!("FAP {fap}: the pivot FP {p} is not given"))?;
+            (o, face_axis(spec.axis), None)
+        }
+        PivotSource::SphereFit { .. } | PivotSource::EyeCentre { .. } => {
+            let Some(e) = eye else {
+                return match &spec.pivot {
+                    PivotSource::EyeCentre { fps, depth, .. } => {
+                        let pts: Vec<DVec3> = fps.iter().filter_map(|p| model.fp(*p)).collect();
+                        if pts.is_empty() {
+                            return Err(format!(
+                                "FAP {fap}: no eyeball and none of the FPs {fps:?} to place its centre"
+                            ));
+                        }
+                        let c = pts.iter().copied().sum::<DVec3>() / pts.len() as f64
+                            - f.z * depth * model.fapu.irisd * 1024.0;
+                        notes.push(format!(
+                            "FAP {fap}: eyeball centre placed {depth} IRISD0 behind the centroid of the eye FPs"
+                        ));
+                        build_with(model, fap, entry, skin, fp, c, face_axis(spec.axis), None, notes)
+                    }
+                    _ => Err(format!("FAP {fap}: no eyeball sphere to turn the lid about")),
+                };
+            };
+            let clear = matches!(e.source, PivotSource2::EyeMesh { .. }).then_some(e.sphere);
+            notes.push(format!(
+                "FAP {fap}: lid turns about the {} eyeball centre ({}), radius {:.4}",
+                e.side.name(),
+                match &e.source {
+                    PivotSource2::EyeMesh { object, .. } => format!("sphere fitted to `{object}`"),
+                    PivotSource2::EyelidRegion { vertices, .. } =>
+                        format!("sphere fitted to {vertices} eyelid-region vertices"),
+                },
+                e.sphere.radius
+            ));
+            (e.sphere.centre, face_axis(spec.axis), clear)
+        }
+    };
+    build_with(model, fap, entry, skin, fp, origin, axis, sphere, notes)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build_with(
+    model: &FaceModel,
+    fap: u8,
+    entry: &FapImpl,
+    skin: &[WeightedVertex],
+    fp: DVec3,
+    origin: DVec3,
+    axis: DVec3,
+    clearance: Option<Sphere>,
+    mut notes: Vec<String>,
+) -> Result<RotateOutput, String> {
+    let f = &model.frame;
+    let def = standard().fap(fap);
+    let dir_face = def
+        .and_then(|d| d.direction.vector())
+        .ok_or_else(|| format!("FAP {fap} has no direction along an axis in the standard table"))?;
+    let dir = f.dir_to_world(dir_face);
+    let unit = model.fapu.get(entry.fapu);
+    let law = AngleLaw::new(origin, axis, fp, dir, unit).ok_or_else(|| {
+        format!("FAP {fap}: the FP lies on the rotation axis, or its arc cannot move it {dir_face:?}")
+    })?;
+    let scene = &model.scene;
+    let mut group: Vec<GroupVertex> = Vec::new();
+    let push = |mesh: MeshId, vertex: u32, weight: f64, group: &mut Vec<GroupVertex>| {
+        let Some(m) = scene.meshes.get(mesh.0 as usize) else {
+            return;
+        };
+        let Some(p) = m.positions.get(vertex as usize) else {
+            return;
+        };
+        if !(weight > 0.0) {
+            return;
+        }
+        let world = scene.mesh_world_matrix(mesh).transform_point3(*p);
+        let max_error = clearance.map_or(f64::INFINITY, |s| eyelid_clearance(world, &s));
+        group.push(GroupVertex {
+            mesh,
+            vertex,
+            world,
+            weight: weight.min(1.0),
+            max_error,
+        });
+    };
+    for v in skin {
+        push(v.mesh, v.vertex, v.weight, &mut group);
+    }
+    let spec = entry.rotate.as_ref();
+    let mut rigid_meshes: Vec<MeshId> = Vec::new();
+    for role in spec.map(|s| s.rigid.as_slice()).unwrap_or(&[]) {
+        match model.role(&Role::from_key(role)) {
+            Some(o) => rigid_meshes.extend(o.meshes.iter().copied()),
+            None => notes.push(format!(
+                "FAP {fap}: the model has no `{role}` object to move rigidly"
+            )),
+        }
+    }
+    for m in &rigid_meshes {
+        let n = scene.meshes.get(m.0 as usize).map_or(0, |x| x.positions.len());
+        for v in 0..n as u32 {
+            push(*m, v, 1.0, &mut group);
+        }
+    }
+    // The lower part of the mouth cavity: below the plane through the axis and the mouth line.
+    let mouth = match (model.fp(FpId::new(2, 2)), model.fp(FpId::new(2, 3))) {
+        (Some(a), Some(b)) => Some((a + b) * 0.5),
+        (Some(a), None) | (None, Some(a)) => Some(a),
+        _ => None,
+    };
+    for role in spec.map(|s| s.lower_part.as_slice()).unwrap_or(&[]) {
+        let Some(o) = model.role(&Role::from_key(role)) else {
+            notes.push(format!("FAP {fap}: the model has no `{role}` object"));
+            continue;
+        };
+        let Some(mouth) = mouth else {
+            notes.push(format!(
+                "FAP {fap}: neither 2.2 nor 2.3 is given, so the lower part of `{}` is unknown and it stays",
+                o.name
+            ));
+            continue;
+        };
+        // Normal of the plane, pointing up (away from the chin side).
+        let to_mouth = mouth - origin;
+        let mut n = axis.cross(to_mouth).try_normalize().unwrap_or(f.y);
+        if n.dot(f.y) < 0.0 {
+            n = -n;
+        }
+        let band = 0.25 * model.fapu.mns * 1024.0;
+        for m in &o.meshes {
+            let Some(mesh) = scene.meshes.get(m.0 as usize) else {
+                continue;
+            };
+            let w = scene.mesh_world_matrix(*m);
+            for (v, p) in mesh.positions.iter().enumerate() {
+                let h = (w.transform_point3(*p) - mouth).dot(n);
+                let weight = if h <= 0.0 {
+                    1.0
+                } else if band > 0.0 && h < band {
+                    let t = h / band;
+                    1.0 - t * t * (3.0 - 2.0 * t)
+                } else {
+                    0.0
+                };
+                push(*m, v as u32, weight, &mut group);
+            }
+        }
+    }
+    // A vertex listed twice (skin region and a rigid object sharing a mesh) keeps its largest weight.
+    group.sort_by(|a, b| {
+        (a.mesh, a.vertex)
+            .cmp(&(b.mesh, b.vertex))
+            .then(b.weight.total_cmp(&a.weight))
+    });
+    group.dedup_by_key(|g| (g.mesh, g.vertex));
+    if group.is_empty() {
+        return Err(format!("FAP {fap}: the region holds no vertex to turn"));
+    }
+    let rotation = Rotation {
+        origin,
+        axis: axis.normalize(),
+        law,
+        group,
+    };
+    let range = entry.range;
+    let reach = law.reachable();
+    let extent = range[0].unsigned_abs().max(range[1].unsigned_abs()) as f64 * unit;
+    let tolerance = entry.tolerance * extent;
+    let mut b = choose_borders_with_reach(&rotation, range, tolerance, reach);
+    if (range[1] as f64) > reach.1 || (range[0] as f64) < reach.0 {
+        notes.push(format!(
+            "FAP {fap}: its FP can move along the arc only between F = {:.0} and {:.0}; beyond, the angle stays at the arc's end",
+            reach.0.max(range[0] as f64),
+            reach.1.min(range[1] as f64)
+        ));
+    }
+    b.borders.dedup();
+    let meshes = tables(scene, &rotation, &b.borders);
+    Ok(RotateOutput {
+        meshes,
+        borders: b.borders,
+        tolerance,
+        max_error: b.max_error,
+        reachable: reach,
+        rotation,
+        notes,
+    })
+}
+
+/// [`choose_borders`], with the amplitudes where the FP reaches the end of its arc (a kink in
+/// the path) made borders from the start.
+fn choose_borders_with_reach(
+    rot: &Rotation,
+    range: [i32; 2],
+    tolerance: f64,
+    reach: (f64, f64),
+) -> Borders {
+    let mut b = choose_borders(rot, range, tolerance);
+    let kinks: Vec<i32> = [reach.0.ceil(), reach.1.floor()]
+        .iter()
+        .filter(|k| k.is_finite() && **k > range[0] as f64 && **k < range[1] as f64)
+        .map(|k| *k as i32)
+        .collect();
+    if kinks.is_empty() {
+        return b;
+    }
+    // Re-run with the kinks as fixed borders: split each side separately and merge.
+    let mut fixed: Vec<i32> = vec![range[0].min(0), 0, range[1].max(0)];
+    fixed.extend(kinks);
+    fixed.sort_unstable();
+    fixed.dedup();
+    let mut all: Vec<i32> = Vec::new();
+    let mut max_error = 0.0_f64;
+    for w in fixed.windows(2) {
+        let sub = choose_borders_by(
+            |f| rot.displacements(f),
+            &bounds_of(rot, tolerance),
+            [w[0], w[1]],
+        );
+        max_error = max_error.max(sub.max_error);
+        all.extend(sub.borders.iter().filter(|x| **x >= w[0] && **x <= w[1]));
+    }
+    all.sort_unstable();
+    all.dedup();
+    b.borders = all;
+    b.max_error = max_error;
+    b
+}

@@ -1,0 +1,498 @@
+//! The sliding modeler: the FP moves along the FAP's axis and stays on the skin (most lip and
+//! eyebrow FAPs).
+//!
+//! In face coordinates the FP's frontal position moves linearly, `(x, y) + F·FAPU·axis`, and its
+//! depth z is wherever the surface is there. The path is walked triangle by triangle: inside one
+//! facet z is linear in F, so the path is exactly piecewise linear with a break wherever it
+//! crosses a facet edge. Those crossings are the candidate interval borders; borders are then
+//! merged while the chord stays within the tolerance of the true path (a fraction of the FP's
+//! displacement). Where the path leaves the mesh, it continues on the last facet's plane.
+//!
+//! Every other region vertex moves by its weight times the FP's frontal displacement and is put
+//! on the surface the same way, at every border; intervals where a vertex's true position strays
+//! from the table's line by more than the tolerance are split, a few rounds at most.
+
+use crate::compile::{FapOutput, NotImplemented};
+use crate::context::{Context, MeshGeom};
+use crate::provenance::{FapProvenance, VertexWhy, Why};
+use crate::region::{self, RegionVertex};
+use crate::surface::Surface;
+use crate::table::mesh_table;
+use fdt_scene::MeshId;
+use fdt_semantics::fap_impl::{Axis, FapImpl, MoveKind};
+use fdt_table::FapTable;
+use glam::{DVec2, DVec3};
+use std::collections::BTreeMap;
+
+/// Most interval borders a slide table gets.
+pub const MAX_BORDERS: usize = 64;
+/// Rounds of border refinement for the region's vertices.
+pub const REFINE_ROUNDS: usize = 4;
+
+/// The FP's path on the surface: `(F, z)` breaks in increasing F, exactly piecewise linear.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    /// Breaks (amplitude, face z), increasing in amplitude; includes 0 and the range ends.
+    pub breaks: Vec<(f64, f64)>,
+    /// True when the path left the mesh and was continued on a facet plane.
+    pub left_surface: bool,
+}
+
+impl Path {
+    /// The path's z at amplitude `f` (linear between breaks, extrapolated beyond).
+    pub fn z(&self, f: f64) -> f64 {
+        let b = &self.breaks;
+        if b.len() == 1 {
+            return b[0].1;
+        }
+        let i = b.partition_point(|p| p.0 < f).clamp(1, b.len() - 1);
+        let (f0, z0) = b[i - 1];
+        let (f1, z1) = b[i];
+        if f1 == f0 {
+            z1
+        } else {
+            z0 + (z1 - z0) * (f - f0) / (f1 - f0)
+        }
+    }
+}
+
+/// Where the line `p0 + d·g` leaves triangle `t`'s projection, for `g > g_from`.
+fn exit_distance(s: &Surface, t: u32, p0: DVec2, d: DVec2, g_from: f64) -> f64 {
+    let tri = s.triangles[t as usize];
+    let c = tri.map(|v| s.positions[v as usize].truncate());
+    let area = (c[1] - c[0]).perp_dot(c[2] - c[0]);
+    if area == 0.0 {
+        return g_from;
+    }
+    let mut exit = f64::INFINITY;
+    for k in 0..3 {
+        let (e0, e1) = (c[k], c[(k + 1) % 3]);
+        let e = e1 - e0;
+        // Signed side s(g) = e × (p0 + d g − e0), inside when it has the sign of `area`.
+        let s0 = e.perp_dot(p0 - e0) * area.signum();
+        let s1 = e.perp_dot(d) * area.signum();
+        if s1 < 0.0 {
+            let g = -s0 / s1;
+            if g > g_from {
+                exit = exit.min(g);
+            }
+        }
+    }
+    exit
+}
+
+/// The neighbourhood search: the triangle containing `p` nearest in z to `near_z`, looked for
+/// first around `last` (its vertices' triangles), then in the whole surface with the BVH.
+fn locate_near(
+    g: &MeshGeom,
+    last: Option<u32>,
+    p: DVec2,
+    near_z: f64,
+    jump: f64,
+) -> Option<(u32, f64)> {
+    let s = g.surface();
+    if let Some(t) = last {
+        if let Some((z, true)) = s.plane_z(t, p, 1e-9)
+            && (z - near_z).abs() <= jump
+        {
+            return Some((t, z));
+        }
+        let topo = g.topology();
+        let mut best: Option<(u32, f64)> = None;
+        for &v in &s.triangles[t as usize] {
+            for &n in topo.triangles_of(v) {
+                if let Some((z, true)) = s.plane_z(n, p, 1e-9)
+                    && (z - near_z).abs() <= jump
+                    && best.is_none_or(|(bt, bz)| {
+                        let (da, db) = ((z - near_z).abs(), (bz - near_z).abs());
+                        da < db || (da == db && n < bt)
+                    })
+                {
+                    best = Some((n, z));
+                }
+            }
+        }
+        if best.is_some() {
+            return best;
+        }
+    }
+    s.locate(p, near_z, |_| true)
+        .filter(|h| (h.z - near_z).abs() <= jump)
+        .map(|h| (h.triangle, h.z))
+}
+
+/// Walks the surface from `start` (face coordinates) along `dir` (unit, frontal plane) at `unit`
+/// world units per FAP unit, to amplitude `f_end` (either sign). Returns the breaks from 0 to
+/// `f_end`, in the order walked.
+pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale: f64) -> Path {
+    let s = g.surface();
+    let sign = if f_end < 0.0 { -1.0 } else { 1.0 };
+    let d = dir * sign;
+    let p0 = start.truncate();
+    let g_end = f_end.abs() * unit;
+    let to_f = |gg: f64| sign * gg / unit;
+    let jump = 1e-3 * scale;
+    let min_step = 1e-9 * scale;
+    let mut breaks = vec![(0.0, start.z)];
+    let mut left_surface = false;
+    let probe = (1e-7 * scale).min(g_end * 1e-3).max(min_step);
+    let Some((mut tri, _)) = locate_near(g, None, p0 + d * probe, start.z, jump) else {
+        breaks.push((f_end, start.z));
+        return Path {
+            breaks,
+            left_surface: true,
+        };
+    };
+    let mut gg = 0.0;
+    for _ in 0..100_000 {
+        let exit = exit_distance(s, tri, p0, d, gg);
+        if exit >= g_end {
+            let z = s.plane_z(tri, p0 + d * g_end, 1.0).map_or(start.z, |r| r.0);
+            breaks.push((f_end, z));
+            break;
+        }
+        let ze = s.plane_z(tri, p0 + d * exit, 1.0).map_or(start.z, |r| r.0);
+        if exit > gg + min_step {
+            breaks.push((to_f(exit), ze));
+        }
+        let step = (exit.abs() * 1e-9).max(min_step);
+        match locate_near(g, Some(tri), p0 + d * (exit + step), ze, jump) {
+            Some((t, _)) if t != tri => {
+                tri = t;
+                gg = exit.max(gg);
+            }
+            _ => {
+                // Off the mesh (or stuck on an edge-on facet): continue on this facet's plane.
+                left_surface = true;
+                let z = s.plane_z(tri, p0 + d * g_end, 1.0).map_or(ze, |r| r.0);
+                breaks.push((f_end, z));
+                break;
+            }
+        }
+    }
+    if breaks.last().is_some_and(|b| b.0 != f_end) {
+        let z = breaks.last().map_or(start.z, |b| b.1);
+        breaks.push((f_end, z));
+    }
+    Path {
+        breaks,
+        left_surface,
+    }
+}
+
+/// The FP path over the whole range: the negative walk reversed, then the positive walk.
+pub fn fp_path(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, range: [i32; 2], scale: f64) -> Path {
+    let mut breaks = Vec::new();
+    let mut left = false;
+    if range[0] < 0 {
+        let n = walk(g, start, dir, unit, f64::from(range[0]), scale);
+        left |= n.left_surface;
+        breaks.extend(n.breaks.iter().rev().filter(|b| b.0 != 0.0));
+    }
+    breaks.push((0.0, start.z));
+    if range[1] > 0 {
+        let p = walk(g, start, dir, unit, f64::from(range[1]), scale);
+        left |= p.left_surface;
+        breaks.extend(p.breaks.iter().filter(|b| b.0 != 0.0));
+    }
+    breaks.dedup_by(|a, b| a.0 == b.0);
+    Path {
+        breaks,
+        left_surface: left,
+    }
+}
+
+/// Interval borders for the FP's path: from 0 outwards, each border the farthest whole
+/// amplitude among the facet crossings (and the range end) whose chord stays within
+/// `tol·|F|·unit` of the path at every crossing in between.
+pub fn choose_borders(path: &Path, range: [i32; 2], tol: f64, unit: f64, floor: f64) -> Vec<i32> {
+    let mut borders = vec![0i32];
+    for side in [1.0f64, -1.0] {
+        let end = if side > 0.0 { range[1] } else { range[0] };
+        if end == 0 {
+            continue;
+        }
+        let mut cands: Vec<i32> = path
+            .breaks
+            .iter()
+            .filter(|b| b.0 * side > 0.0 && b.0.abs() <= f64::from(end.abs()))
+            .map(|b| b.0.round() as i32)
+            .filter(|c| *c != 0)
+            .chain(std::iter::once(end))
+            .collect();
+        cands.sort_by_key(|c| c.abs());
+        cands.dedup();
+        let inner: Vec<(f64, f64)> = path
+            .breaks
+            .iter()
+            .copied()
+            .filter(|b| b.0 * side > 0.0)
+            .collect();
+        let mut cur = 0i32;
+        while cur != end {
+            let zc = path.z(f64::from(cur));
+            let mut pick = None;
+            for &c in cands.iter().filter(|c| c.abs() > cur.abs()) {
+                let zn = path.z(f64::from(c));
+                let (a, b) = (f64::from(cur), f64::from(c));
+                let ok = inner.iter().filter(|x| x.0.abs() > a.abs() && x.0.abs() < b.abs()).all(|x| {
+                    let lin = zc + (zn - zc) * (x.0 - a) / (b - a);
+                    (lin - x.1).abs() <= tol * x.0.abs() * unit + floor
+                });
+                if ok {
+                    pick = Some(c);
+                } else if pick.is_some() {
+                    break;
+                }
+            }
+            let next = pick.unwrap_or_else(|| {
+                cands
+                    .iter()
+                    .copied()
+                    .find(|c| c.abs() > cur.abs())
+                    .unwrap_or(end)
+            });
+            borders.push(next);
+            cur = next;
+        }
+    }
+    borders.sort_unstable();
+    borders.dedup();
+    borders
+}
+
+/// One vertex's samples at the borders.
+struct Track {
+    z: Vec<f64>,
+    tri: Vec<Option<u32>>,
+}
+
+/// Localises a vertex (face `q`, weight `w`) at amplitude `f`, continuing from `(z, tri)`.
+#[allow(clippy::too_many_arguments)]
+fn localise(
+    g: &MeshGeom,
+    q: DVec3,
+    w: f64,
+    dir: DVec2,
+    unit: f64,
+    f: f64,
+    from: (f64, Option<u32>),
+    jump: f64,
+) -> (f64, Option<u32>) {
+    let p = q.truncate() + dir * (w * f * unit);
+    match locate_near(g, from.1, p, from.0, jump) {
+        Some((t, z)) => (z, Some(t)),
+        None => match from.1 {
+            Some(t) => (
+                g.surface().plane_z(t, p, 1.0).map_or(from.0, |r| r.0),
+                Some(t),
+            ),
+            None => (from.0, None),
+        },
+    }
+}
+
+/// Samples every vertex at every border, outwards from 0 for continuity.
+#[allow(clippy::too_many_arguments)]
+fn sample(
+    g: &MeshGeom,
+    verts: &[RegionVertex],
+    borders: &[i32],
+    dir: DVec2,
+    unit: f64,
+    jump: f64,
+    fp: Option<(u32, &Path)>,
+) -> Vec<Track> {
+    let z0 = borders.iter().position(|&b| b == 0).unwrap_or(0);
+    verts
+        .iter()
+        .map(|v| {
+            let q = g.face[v.vertex as usize];
+            let mut z = vec![q.z; borders.len()];
+            let mut tri = vec![None; borders.len()];
+            if let Some((fv, path)) = fp
+                && fv == v.vertex
+            {
+                for (k, b) in borders.iter().enumerate() {
+                    z[k] = path.z(f64::from(*b));
+                }
+                return Track { z, tri };
+            }
+            let mut state = (q.z, None);
+            for k in z0 + 1..borders.len() {
+                state = localise(g, q, v.weight, dir, unit, f64::from(borders[k]), state, jump);
+                z[k] = state.0;
+                tri[k] = state.1;
+            }
+            let mut state = (q.z, None);
+            for k in (0..z0).rev() {
+                state = localise(g, q, v.weight, dir, unit, f64::from(borders[k]), state, jump);
+                z[k] = state.0;
+                tri[k] = state.1;
+            }
+            Track { z, tri }
+        })
+        .collect()
+}
+
+/// Builds a sliding FAP.
+pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotImplemented> {
+    if entry.axis == Axis::Z {
+        return Err(NotImplemented::new(
+            "a slide moves the FP in the frontal plane (axis x or y); use kind = \"translate\" for depth",
+        ));
+    }
+    let unit = ctx.unit(entry);
+    if !(unit.is_finite() && unit > 0.0) {
+        return Err(NotImplemented::new(format!(
+            "its unit {:?} is {unit} on this model",
+            entry.fapu
+        )));
+    }
+    let reg = region::build(ctx, fap, entry)?;
+    let [dx, dy, _] = entry.direction();
+    let dir = DVec2::new(dx, dy);
+    let scale = ctx.face_scale();
+    let jump = 1e-3 * scale;
+    let floor = 1e-7 * scale;
+    let (fm, fv) = reg.fp_vertex;
+    let fg = ctx
+        .mesh(fm)
+        .ok_or_else(|| NotImplemented::new("the FP's mesh is missing"))?;
+    let start = fg.face[fv as usize];
+    let path = fp_path(fg, start, dir, unit, entry.range, scale);
+    let crossings = path.breaks.len().saturating_sub(3);
+    let mut borders = choose_borders(&path, entry.range, entry.tolerance, unit, floor);
+    let merged = borders.len();
+
+    let mut by_mesh: BTreeMap<MeshId, Vec<RegionVertex>> = BTreeMap::new();
+    for v in &reg.vertices {
+        by_mesh.entry(v.mesh).or_default().push(*v);
+    }
+
+    // Refine the shared borders where some vertex's true position leaves the table's line.
+    let mut refined = 0;
+    for _ in 0..REFINE_ROUNDS {
+        if borders.len() >= MAX_BORDERS {
+            break;
+        }
+        let mut split: Vec<i32> = Vec::new();
+        for (m, verts) in &by_mesh {
+            let Some(g) = ctx.mesh(*m) else { continue };
+            let fp = (*m == fm).then_some((fv, &path));
+            let tracks = sample(g, verts, &borders, dir, unit, jump, fp);
+            let z0 = borders.iter().position(|&b| b == 0).unwrap_or(0);
+            for k in 0..borders.len() - 1 {
+                let (a, b) = (borders[k], borders[k + 1]);
+                if b - a < 2 {
+                    continue;
+                }
+                let mid = a + (b - a) / 2;
+                let inner = if k >= z0 { k } else { k + 1 };
+                let bad = verts.iter().zip(&tracks).any(|(v, t)| {
+                    if fp.is_some_and(|(x, _)| x == v.vertex) {
+                        return false;
+                    }
+                    let q = g.face[v.vertex as usize];
+                    let (zt, _) = localise(
+                        g,
+                        q,
+                        v.weight,
+                        dir,
+                        unit,
+                        f64::from(mid),
+                        (t.z[inner], t.tri[inner]),
+                        jump,
+                    );
+                    let lin = t.z[k] + (t.z[k + 1] - t.z[k]) * f64::from(mid - a) / f64::from(b - a);
+                    (lin - zt).abs() > entry.tolerance * v.weight * f64::from(mid.abs()) * unit + floor
+                });
+                if bad {
+                    split.push(mid);
+                }
+            }
+        }
+        if split.is_empty() {
+            break;
+        }
+        split.sort_unstable();
+        split.dedup();
+        let room = MAX_BORDERS.saturating_sub(borders.len());
+        // Keep the splits nearest to 0 when there are too many: they matter most for speech.
+        split.sort_by_key(|s| (s.abs(), *s));
+        split.truncate(room);
+        refined += split.len();
+        borders.extend(split);
+        borders.sort_unstable();
+        borders.dedup();
+    }
+
+    let frame = ctx.frame;
+    let mut table = FapTable {
+        fap_id: fap,
+        high_level_select: 1,
+        meshes: Vec::new(),
+        transforms: Vec::new(),
+    };
+    let mut prov = FapProvenance::new(fap, Some(MoveKind::Slide), Some(reg.fp));
+    prov.region = reg.describe();
+    for (m, verts) in &by_mesh {
+        let Some(g) = ctx.mesh(*m) else { continue };
+        let fp = (*m == fm).then_some((fv, &path));
+        let tracks = sample(g, verts, &borders, dir, unit, jump, fp);
+        let mut ids = Vec::with_capacity(verts.len());
+        let mut paths = Vec::with_capacity(verts.len());
+        for (v, t) in verts.iter().zip(&tracks) {
+            let q = g.face[v.vertex as usize];
+            let w = if fp.is_some_and(|(x, _)| x == v.vertex) { 1.0 } else { v.weight };
+            let disp: Vec<DVec3> = borders
+                .iter()
+                .zip(&t.z)
+                .map(|(b, z)| {
+                    let xy = dir * (w * f64::from(*b) * unit);
+                    frame.dir_to_world(DVec3::new(xy.x, xy.y, z - q.z))
+                })
+                .collect();
+            ids.push(v.vertex);
+            paths.push(disp);
+        }
+        if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
+            for &i in &t.indices {
+                let why = if *m == fm && i == fv {
+                    Why::FeaturePoint { fp: reg.fp }
+                } else {
+                    let w = verts
+                        .iter()
+                        .find(|v| v.vertex == i)
+                        .map_or(0.0, |v| v.weight);
+                    Why::Weighted { weight: w }
+                };
+                prov.vertices.push(VertexWhy {
+                    target: t.target.clone(),
+                    vertex: i,
+                    why,
+                });
+            }
+            table.meshes.push(t);
+        }
+    }
+    prov.sort();
+    let mut notes = reg.notes.clone();
+    notes.push(format!(
+        "{} borders: the FP path crosses {crossings} facet edges, merged to {merged} borders within {} of its displacement, {refined} added for the region's vertices",
+        borders.len(),
+        entry.tolerance
+    ));
+    if path.left_surface {
+        notes.push(
+            "the FP's path leaves the mesh within the range; it continues on the last facet's plane".to_string(),
+        );
+    }
+    prov.notes = notes.clone();
+    Ok(FapOutput {
+        table,
+        provenance: prov,
+        notes,
+        pivots: Vec::new(),
+    })
+}

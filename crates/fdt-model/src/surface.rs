@@ -1,0 +1,285 @@
+//! The neutral surface of a mesh in face coordinates, with a BVH (`obvhs`) for localisation.
+//!
+//! Sliding keeps a point on the skin by moving it in the face's frontal plane (x, y) and finding
+//! the free coordinate z on the surface: the vertical line (along the face's z) through (x, y)
+//! meets some triangles; the one nearest to where the point was is where it goes. The BVH prunes
+//! the triangles (its boxes are padded, so the f32 boxes never cut off an f64 query); the tests
+//! themselves are exact, in f64.
+
+use glam::{DVec2, DVec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::bvh2::builder::build_bvh2;
+use obvhs::{Boundable, BvhBuildParams};
+use std::time::Duration;
+
+/// Where a vertical line meets the surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    /// The triangle (index into the mesh's triangles).
+    pub triangle: u32,
+    /// The face z of the surface there.
+    pub z: f64,
+}
+
+#[derive(Clone, Copy)]
+struct Boxed(Aabb);
+
+impl Boundable for Boxed {
+    fn aabb(&self) -> Aabb {
+        self.0
+    }
+}
+
+/// A triangulated surface in face coordinates with a BVH over its triangles.
+pub struct Surface {
+    /// Vertex positions (face coordinates).
+    pub positions: Vec<DVec3>,
+    /// Triangles.
+    pub triangles: Vec<[u32; 3]>,
+    bvh: Option<Bvh2>,
+    pad: f64,
+}
+
+impl std::fmt::Debug for Surface {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Surface")
+            .field("vertices", &self.positions.len())
+            .field("triangles", &self.triangles.len())
+            .finish()
+    }
+}
+
+/// Twice the signed area of the 2-D triangle.
+fn cross2(a: DVec2, b: DVec2, c: DVec2) -> f64 {
+    (b - a).perp_dot(c - a)
+}
+
+impl Surface {
+    /// Builds the surface and its BVH (indices must be valid).
+    pub fn new(positions: &[DVec3], triangles: &[[u32; 3]]) -> Surface {
+        let mut lo = DVec3::splat(f64::INFINITY);
+        let mut hi = DVec3::splat(f64::NEG_INFINITY);
+        for p in positions {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+        let extent = (hi - lo).max_element();
+        let pad = if extent.is_finite() && extent > 0.0 {
+            extent * 1e-5
+        } else {
+            1e-6
+        };
+        let boxes: Vec<Boxed> = triangles
+            .iter()
+            .map(|t| {
+                let (a, b, c) = (
+                    positions[t[0] as usize],
+                    positions[t[1] as usize],
+                    positions[t[2] as usize],
+                );
+                let mn = a.min(b).min(c) - DVec3::splat(pad);
+                let mx = a.max(b).max(c) + DVec3::splat(pad);
+                Boxed(Aabb::new(
+                    Vec3A::new(mn.x as f32, mn.y as f32, mn.z as f32),
+                    Vec3A::new(mx.x as f32, mx.y as f32, mx.z as f32),
+                ))
+            })
+            .collect();
+        let bvh = (!boxes.is_empty()).then(|| {
+            build_bvh2(
+                &boxes,
+                BvhBuildParams::fast_build(),
+                &mut Duration::default(),
+            )
+        });
+        Surface {
+            positions: positions.to_vec(),
+            triangles: triangles.to_vec(),
+            bvh,
+            pad,
+        }
+    }
+
+    fn corners(&self, t: u32) -> [DVec3; 3] {
+        let tri = self.triangles[t as usize];
+        tri.map(|v| self.positions[v as usize])
+    }
+
+    /// Triangles whose (padded) boxes meet the box `lo..hi`, sorted.
+    pub fn triangles_in_box(&self, lo: DVec3, hi: DVec3) -> Vec<u32> {
+        let mut out = Vec::new();
+        let Some(bvh) = &self.bvh else { return out };
+        let q = Aabb::new(
+            Vec3A::new(lo.x as f32, lo.y as f32, lo.z as f32),
+            Vec3A::new(hi.x as f32, hi.y as f32, hi.z as f32),
+        );
+        bvh.aabb_traverse(q, |b, node| {
+            let n = &b.nodes[node as usize];
+            for i in n.first_index..n.first_index + n.prim_count {
+                out.push(b.primitive_indices[i as usize]);
+            }
+            true
+        });
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// The face z of triangle `t`'s plane above (x, y), and whether (x, y) lies inside the
+    /// triangle's projection (within `eps` of its edges, in barycentric units). `None` for a
+    /// triangle seen edge-on.
+    pub fn plane_z(&self, t: u32, p: DVec2, eps: f64) -> Option<(f64, bool)> {
+        let [a, b, c] = self.corners(t);
+        let (a2, b2, c2) = (a.truncate(), b.truncate(), c.truncate());
+        let area = cross2(a2, b2, c2);
+        let scale = (b2 - a2).length_squared().max((c2 - a2).length_squared());
+        if area.abs() <= 1e-12 * scale || scale == 0.0 {
+            return None;
+        }
+        let u = cross2(p, b2, c2) / area;
+        let v = cross2(a2, p, c2) / area;
+        let w = 1.0 - u - v;
+        let inside = u >= -eps && v >= -eps && w >= -eps;
+        Some((u * a.z + v * b.z + w * c.z, inside))
+    }
+
+    /// Every place where the vertical line through (x, y) meets the surface, by triangle.
+    pub fn hits(&self, p: DVec2) -> Vec<Hit> {
+        let lo = DVec3::new(p.x - self.pad, p.y - self.pad, -1e30);
+        let hi = DVec3::new(p.x + self.pad, p.y + self.pad, 1e30);
+        self.triangles_in_box(lo, hi)
+            .into_iter()
+            .filter_map(|t| match self.plane_z(t, p, 1e-9) {
+                Some((z, true)) => Some(Hit { triangle: t, z }),
+                _ => None,
+            })
+            .collect()
+    }
+
+    /// The hit nearest to `near_z` (ties: the lower triangle index), restricted to triangles for
+    /// which `allow` is true.
+    pub fn locate(&self, p: DVec2, near_z: f64, allow: impl Fn(u32) -> bool) -> Option<Hit> {
+        self.hits(p)
+            .into_iter()
+            .filter(|h| allow(h.triangle))
+            .min_by(|a, b| {
+                (a.z - near_z)
+                    .abs()
+                    .total_cmp(&(b.z - near_z).abs())
+                    .then(a.triangle.cmp(&b.triangle))
+            })
+    }
+
+    /// The distance from `p` to the surface, when it is at most `max`.
+    pub fn distance_within(&self, p: DVec3, max: f64) -> Option<f64> {
+        let r = DVec3::splat(max + self.pad);
+        let mut best: Option<f64> = None;
+        for t in self.triangles_in_box(p - r, p + r) {
+            let [a, b, c] = self.corners(t);
+            let d = point_triangle_distance(p, a, b, c);
+            if d <= max && best.is_none_or(|bd| d < bd) {
+                best = Some(d);
+            }
+        }
+        best
+    }
+}
+
+/// The distance from a point to a triangle (Ericson, Real-Time Collision Detection §5.1.5).
+pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let ab = b - a;
+    let ac = c - a;
+    let ap = p - a;
+    let d1 = ab.dot(ap);
+    let d2 = ac.dot(ap);
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return p.distance(a);
+    }
+    let bp = p - b;
+    let d3 = ab.dot(bp);
+    let d4 = ac.dot(bp);
+    if d3 >= 0.0 && d4 <= d3 {
+        return p.distance(b);
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        let v = d1 / (d1 - d3);
+        return p.distance(a + ab * v);
+    }
+    let cp = p - c;
+    let d5 = ab.dot(cp);
+    let d6 = ac.dot(cp);
+    if d6 >= 0.0 && d5 <= d6 {
+        return p.distance(c);
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        let w = d2 / (d2 - d6);
+        return p.distance(a + ac * w);
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return p.distance(b + (c - b) * w);
+    }
+    let denom = 1.0 / (va + vb + vc);
+    if !denom.is_finite() {
+        // Degenerate triangle: nearest of its edges' ends.
+        return p.distance(a).min(p.distance(b)).min(p.distance(c));
+    }
+    let v = vb * denom;
+    let w = vc * denom;
+    p.distance(a + ab * v + ac * w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn two_layers() -> Surface {
+        // A unit square at z = 0 and one at z = 1.
+        let p = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+            DVec3::new(0.0, 0.0, 1.0),
+            DVec3::new(1.0, 0.0, 1.0),
+            DVec3::new(1.0, 1.0, 1.0),
+            DVec3::new(0.0, 1.0, 1.0),
+        ];
+        let t = vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
+        Surface::new(&p, &t)
+    }
+
+    #[test]
+    fn hits_every_layer() {
+        let s = two_layers();
+        let mut z: Vec<f64> = s.hits(DVec2::new(0.3, 0.6)).iter().map(|h| h.z).collect();
+        z.sort_by(f64::total_cmp);
+        assert_eq!(z, vec![0.0, 1.0]);
+        assert!(s.hits(DVec2::new(2.0, 0.5)).is_empty());
+    }
+
+    #[test]
+    fn locate_picks_the_nearest_layer() {
+        let s = two_layers();
+        let h = s.locate(DVec2::new(0.5, 0.5), 0.8, |_| true).unwrap();
+        assert_eq!(h.z, 1.0);
+        let h = s.locate(DVec2::new(0.5, 0.5), 0.8, |t| t < 2).unwrap();
+        assert_eq!(h.z, 0.0);
+    }
+
+    #[test]
+    fn distance_to_triangle() {
+        let a = DVec3::ZERO;
+        let b = DVec3::X;
+        let c = DVec3::Y;
+        assert!((point_triangle_distance(DVec3::new(0.2, 0.2, 3.0), a, b, c) - 3.0).abs() < 1e-12);
+        assert!((point_triangle_distance(DVec3::new(-1.0, 0.0, 0.0), a, b, c) - 1.0).abs() < 1e-12);
+        let s = two_layers();
+        assert_eq!(s.distance_within(DVec3::new(0.5, 0.5, 0.4), 0.5), Some(0.4));
+        assert_eq!(s.distance_within(DVec3::new(5.0, 0.5, 0.4), 0.5), None);
+    }
+}

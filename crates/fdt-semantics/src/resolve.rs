@@ -1,0 +1,776 @@
+//! Resolving a semantics file against a scene: the [`FaceModel`].
+//!
+//! Resolution checks what the schema alone cannot: that every named object exists in the scene,
+//! that vertex indices are within their mesh, that no two feature points sit on the same vertex;
+//! it computes each feature point's world position, the face frame, the FAPU, and the FAP
+//! implementation table with the model's overrides.
+
+use crate::fap_impl::{FapImplTable, apply_override};
+use crate::fapu::{MEASURED, Plausibility, estimate_irisd0, measure, neutral_name, plausibility};
+use crate::frame::{self, FrameError, PupilSource};
+use crate::model::*;
+use crate::schema::{FpSpec, Located, SemanticsFile, SrcSpan};
+use crate::standard::standard;
+use crate::suggest::nearest;
+use fdt_diag::{Diagnostic, Diagnostics, SourceMap, Span};
+use fdt_scene::{MeshId, NodeId, Scene};
+use glam::DVec3;
+use std::collections::BTreeMap;
+
+/// Resolves `sem` against `scene` into a [`FaceModel`].
+///
+/// On success the warnings are returned with the model; `Err` carries every diagnostic, at
+/// least one an error. `sources` holds the files the spans point into (the diagnostics are
+/// rendered with it).
+///
+/// ```
+/// use fdt_diag::SourceMap;
+/// use fdt_scene::{Mesh, Node, NodeId, NodeKind, MeshId, Scene, Appearance};
+/// use glam::DVec3;
+/// let mut scene = Scene::default();
+/// scene.meshes.push(Mesh { name: Some("face".into()), node: Some(NodeId(0)),
+///     positions: vec![DVec3::ZERO; 4], ..Mesh::default() });
+/// scene.nodes.push(Node { name: Some("face".into()), parent: None, children: vec![],
+///     kind: NodeKind::Shape { mesh: Some(MeshId(0)), appearance: Appearance::default() },
+///     use_of: None, span: None });
+/// scene.roots.push(NodeId(0));
+/// let text = "[model]\nname = \"m\"\n[objects]\nskin = \"face\"\n[feature_points]\n\"2.1\" = { object = \"face\", vertex = 9 }\n";
+/// let mut sources = SourceMap::new();
+/// let (sem, _) = fdt_semantics::parse_semantics("m.toml", text, &mut sources).unwrap();
+/// let errors = fdt_semantics::resolve(scene, &sem, &sources).unwrap_err();
+/// assert!(sources.render_all(&errors).contains("vertex 9 is out of range"));
+/// ```
+pub fn resolve(
+    scene: Scene,
+    sem: &SemanticsFile,
+    _sources: &SourceMap,
+) -> Result<(FaceModel, Diagnostics), Diagnostics> {
+    let mut r = Resolver {
+        scene: &scene,
+        sem,
+        diags: Diagnostics::new(),
+        world: BTreeMap::new(),
+    };
+    let roles = r.roles();
+    let feature_points = r.feature_points();
+    r.missing_feature_points(&feature_points);
+    if r.diags.has_errors() {
+        // The frame and FAPU would only repeat the errors above as knock-on messages.
+        let _ = r.fap_table();
+        return Err(r.diags);
+    }
+    let positions: BTreeMap<FpId, DVec3> =
+        feature_points.iter().map(|(k, v)| (*k, v.position)).collect();
+    let (left, right) = frame::pupils(&positions, &roles, &scene);
+    let face_frame = r.frame(&positions, left, right);
+    let fapu = face_frame.map(|f| r.fapu(&positions, left, right, &f));
+    let fap_table = r.fap_table();
+    let Resolver { diags, .. } = r;
+    let (Some(face_frame), Some(Some(fapu)), Some(fap_table)) = (face_frame, fapu, fap_table)
+    else {
+        return Err(diags);
+    };
+    if diags.has_errors() {
+        return Err(diags);
+    }
+    let absent_feature_points = sem
+        .absent
+        .iter()
+        .map(|a| (a.id, a.reason.clone()))
+        .collect();
+    Ok((
+        FaceModel {
+            name: sem.model.name.value.clone(),
+            scene,
+            roles,
+            feature_points,
+            absent_feature_points,
+            frame: face_frame,
+            fapu,
+            fap_table,
+        },
+        diags,
+    ))
+}
+
+struct Resolver<'a> {
+    scene: &'a Scene,
+    sem: &'a SemanticsFile,
+    diags: Diagnostics,
+    world: BTreeMap<MeshId, Vec<DVec3>>,
+}
+
+/// How a name was found in the scene.
+enum Found {
+    Node(NodeId, Vec<MeshId>),
+    Mesh(MeshId),
+}
+
+impl Resolver<'_> {
+    fn file_start(&self) -> SrcSpan {
+        SrcSpan {
+            file: self.sem.file,
+            span: Span::new(0, 0),
+        }
+    }
+
+    fn err(&mut self, d: Diagnostic) {
+        self.diags.push(d);
+    }
+
+    /// Every name a user could mean: node names and mesh names, sorted, once each.
+    fn scene_names(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = self
+            .scene
+            .nodes
+            .iter()
+            .filter(|n| n.use_of.is_none())
+            .filter_map(|n| n.name.as_deref())
+            .chain(self.scene.meshes.iter().filter_map(|m| m.name.as_deref()))
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
+    fn find(&self, name: &str) -> Option<Found> {
+        if let Some(n) = self.scene.find_node(name) {
+            return Some(Found::Node(n, self.scene.meshes_under(n)));
+        }
+        self.scene.find_mesh(name).map(Found::Mesh)
+    }
+
+    fn unknown_object(&mut self, what: &str, obj: &Located<String>) {
+        let names = self.scene_names();
+        let mut d = Diagnostic::error(format!("{what}: no object `{}` in the scene", obj.value))
+            .with_code("semantics::unknown-object")
+            .with_label(obj.at.file, obj.at.span, "not in the scene");
+        d = match nearest(&obj.value, names.iter().copied()) {
+            Some(s) => d.with_help(format!("did you mean `{s}`?")),
+            None if names.is_empty() => d.with_help("the scene has no named objects"),
+            None => {
+                let shown: Vec<&str> = names.iter().take(12).copied().collect();
+                let more = if names.len() > shown.len() { ", …" } else { "" };
+                d.with_help(format!(
+                    "the scene's objects are: {}{more}",
+                    shown.join(", ")
+                ))
+            }
+        };
+        self.err(d);
+    }
+
+    fn roles(&mut self) -> BTreeMap<Role, RoleObject> {
+        let mut roles = BTreeMap::new();
+        let mut by_object: BTreeMap<String, (Role, SrcSpan)> = BTreeMap::new();
+        for b in &self.sem.objects {
+            let what = format!("role `{}`", b.role.key());
+            let (node, meshes) = match self.find(&b.object.value) {
+                None => {
+                    self.unknown_object(&what, &b.object);
+                    continue;
+                }
+                Some(Found::Node(n, m)) => (n, m),
+                Some(Found::Mesh(m)) => match self.scene.mesh(m).node {
+                    Some(n) => (n, vec![m]),
+                    None => {
+                        self.err(
+                            Diagnostic::error(format!(
+                                "{what}: the mesh `{}` is not held by any node",
+                                b.object.value
+                            ))
+                            .with_code("semantics::unknown-object")
+                            .with_label(b.object.at.file, b.object.at.span, "no node")
+                            .with_help("name the node (Shape, Transform or group) that holds it"),
+                        );
+                        continue;
+                    }
+                },
+            };
+            if meshes.is_empty() {
+                self.err(
+                    Diagnostic::error(format!(
+                        "{what}: the object `{}` has no mesh",
+                        b.object.value
+                    ))
+                    .with_code("semantics::empty-object")
+                    .with_label(b.object.at.file, b.object.at.span, "no geometry below it")
+                    .with_help("name an object that holds an IndexedFaceSet or mesh"),
+                );
+                continue;
+            }
+            if let Some((other, at)) = by_object.get(&b.object.value) {
+                self.err(
+                    Diagnostic::warning(format!(
+                        "`{}` plays two roles: `{}` and `{}`",
+                        b.object.value,
+                        other.key(),
+                        b.role.key()
+                    ))
+                    .with_code("semantics::shared-object")
+                    .with_label(b.object.at.file, b.object.at.span, "second role")
+                    .with_label(at.file, at.span, "first role")
+                    .with_help("a FAP that moves one role will move the other too; split the object if that is not meant"),
+                );
+            } else {
+                by_object.insert(b.object.value.clone(), (b.role.clone(), b.object.at));
+            }
+            roles.insert(
+                b.role.clone(),
+                RoleObject {
+                    node,
+                    name: b.object.value.clone(),
+                    meshes,
+                },
+            );
+        }
+        roles
+    }
+
+    /// The mesh a feature point's object names: the node's only mesh, or the mesh of that name.
+    fn fp_mesh(&mut self, id: FpId, obj: &Located<String>) -> Option<MeshId> {
+        let what = format!("feature point {id}");
+        match self.find(&obj.value) {
+            None => {
+                self.unknown_object(&what, obj);
+                None
+            }
+            Some(Found::Mesh(m)) => Some(m),
+            Some(Found::Node(_, meshes)) => match meshes.as_slice() {
+                [m] => Some(*m),
+                [] => {
+                    self.err(
+                        Diagnostic::error(format!("{what}: the object `{}` has no mesh", obj.value))
+                            .with_code("semantics::empty-object")
+                            .with_label(obj.at.file, obj.at.span, "no geometry below it")
+                            .with_help("name the object that holds the vertex"),
+                    );
+                    None
+                }
+                many => {
+                    if let Some(m) = self.scene.find_mesh(&obj.value)
+                        && many.contains(&m)
+                    {
+                        return Some(m);
+                    }
+                    let labels: Vec<String> =
+                        many.iter().map(|&m| self.scene.mesh_label(m)).collect();
+                    self.err(
+                        Diagnostic::error(format!(
+                            "{what}: the object `{}` has {} meshes, so a vertex index is ambiguous",
+                            obj.value,
+                            many.len()
+                        ))
+                        .with_code("semantics::ambiguous-object")
+                        .with_label(obj.at.file, obj.at.span, "several meshes")
+                        .with_help(format!("name one of its meshes: {}", labels.join(", "))),
+                    );
+                    None
+                }
+            },
+        }
+    }
+
+    fn world(&mut self, mesh: MeshId) -> &[DVec3] {
+        let scene = self.scene;
+        self.world
+            .entry(mesh)
+            .or_insert_with(|| scene.world_positions(mesh))
+    }
+
+    fn vertex(&mut self, id: FpId, mesh: MeshId, v: &Located<u32>) -> Option<DVec3> {
+        let n = self.scene.mesh(mesh).positions.len();
+        if (v.value as usize) < n {
+            return self.world(mesh).get(v.value as usize).copied();
+        }
+        let label = self.scene.mesh_label(mesh);
+        self.err(
+            Diagnostic::error(format!(
+                "feature point {id}: vertex {} is out of range",
+                v.value
+            ))
+            .with_code("semantics::vertex-out-of-range")
+            .with_label(v.at.file, v.at.span, format!("`{label}` has {n} vertices"))
+            .with_help(if n == 0 {
+                format!("`{label}` has no vertices")
+            } else {
+                format!(
+                    "vertex indices of `{label}` are 0 to {}, counted from 0 as in the file",
+                    n - 1
+                )
+            }),
+        );
+        None
+    }
+
+    fn feature_points(&mut self) -> BTreeMap<FpId, FeaturePoint> {
+        let mut out = BTreeMap::new();
+        let mut by_vertex: BTreeMap<(MeshId, u32), (FpId, SrcSpan)> = BTreeMap::new();
+        for b in &self.sem.feature_points {
+            if out.contains_key(&b.id) {
+                // The parser reports duplicates; keep the first.
+                continue;
+            }
+            let (position, source) = match &b.spec {
+                FpSpec::Point(p) => (Some(p.value), FpSource::Point),
+                FpSpec::Vertex { object, vertex } => {
+                    let Some(mesh) = self.fp_mesh(b.id, object) else {
+                        continue;
+                    };
+                    let pos = self.vertex(b.id, mesh, vertex);
+                    if pos.is_some() {
+                        if let Some((other, at)) = by_vertex.get(&(mesh, vertex.value)) {
+                            self.err(
+                                Diagnostic::warning(format!(
+                                    "feature points {other} and {} are the same vertex {}",
+                                    b.id, vertex.value
+                                ))
+                                .with_code("semantics::shared-vertex")
+                                .with_label(vertex.at.file, vertex.at.span, format!("{} here", b.id))
+                                .with_label(at.file, at.span, format!("{other} here"))
+                                .with_help("two feature points on one vertex is usually a typo in a vertex number"),
+                            );
+                        } else {
+                            by_vertex.insert((mesh, vertex.value), (b.id, vertex.at));
+                        }
+                    }
+                    (
+                        pos,
+                        FpSource::Vertex {
+                            mesh,
+                            vertex: vertex.value,
+                        },
+                    )
+                }
+                FpSpec::Centroid { object, vertices } => {
+                    let Some(mesh) = self.fp_mesh(b.id, object) else {
+                        continue;
+                    };
+                    let mut sum = DVec3::ZERO;
+                    let mut ok = true;
+                    for v in vertices {
+                        match self.vertex(b.id, mesh, v) {
+                            Some(p) => sum += p,
+                            None => ok = false,
+                        }
+                    }
+                    let pos = (ok && !vertices.is_empty()).then(|| sum / vertices.len() as f64);
+                    (
+                        pos,
+                        FpSource::Centroid {
+                            mesh,
+                            vertices: vertices.iter().map(|v| v.value).collect(),
+                        },
+                    )
+                }
+            };
+            if let Some(position) = position {
+                out.insert(
+                    b.id,
+                    FeaturePoint {
+                        id: b.id,
+                        position,
+                        source,
+                    },
+                );
+            }
+        }
+        out
+    }
+
+    fn missing_feature_points(&mut self, fps: &BTreeMap<FpId, FeaturePoint>) {
+        let std = standard();
+        let missing: Vec<FpId> = std
+            .feature_points
+            .keys()
+            .filter(|id| !fps.contains_key(id) && self.sem.absent(**id).is_none())
+            .filter(|id| self.sem.feature_point(**id).is_none())
+            .copied()
+            .collect();
+        if missing.is_empty() {
+            return;
+        }
+        let mut d = Diagnostic::warning(format!(
+            "{} feature point{} of the standard {} neither given nor declared absent",
+            missing.len(),
+            if missing.len() == 1 { "" } else { "s" },
+            if missing.len() == 1 { "is" } else { "are" }
+        ))
+        .with_code("semantics::missing-fp")
+        .with_label(
+            self.sem.model.name.at.file,
+            self.sem.model.name.at.span,
+            "in this model",
+        );
+        let mut by_group: BTreeMap<u8, Vec<String>> = BTreeMap::new();
+        for id in &missing {
+            by_group.entry(id.group).or_default().push(id.to_string());
+        }
+        for (g, ids) in by_group {
+            d = d.with_note(format!("group {g}: {}", ids.join(" ")));
+        }
+        let faps: Vec<String> = missing
+            .iter()
+            .filter_map(|id| std.fp(*id))
+            .flat_map(|f| f.affected_by.iter().map(u8::to_string))
+            .collect();
+        if !faps.is_empty() {
+            d = d.with_note(format!(
+                "FAPs that move them cannot be modelled: {}",
+                faps.join(" ")
+            ));
+        }
+        d = d.with_help(
+            "give them in [feature_points], or list them in [absent] with the reason (e.g. `\"6.1\" = \"no tongue\"`)",
+        );
+        self.err(d);
+    }
+
+    fn frame(
+        &mut self,
+        fps: &BTreeMap<FpId, DVec3>,
+        left: Option<frame::Pupil>,
+        right: Option<frame::Pupil>,
+    ) -> Option<FaceFrame> {
+        if let Some(o) = &self.sem.frame {
+            let origin = o.origin.as_ref().map_or_else(
+                || match (left, right) {
+                    (Some(l), Some(r)) => (l.position + r.position) * 0.5,
+                    _ => DVec3::ZERO,
+                },
+                |p| p.value,
+            );
+            let Some(f) = frame::from_axes(o.x.value, o.y.value, origin) else {
+                self.err(
+                    Diagnostic::error("the [frame] axes do not span a plane")
+                        .with_code("semantics::bad-frame")
+                        .with_label(o.at.file, o.at.span, "degenerate frame")
+                        .with_help("give perpendicular, non-zero `x` (face's left) and `y` (up)"),
+                );
+                return None;
+            };
+            // The explicit frame should agree with the pupils, if they are known.
+            if let (Some(l), Some(r)) = (left, right)
+                && (l.position - r.position).dot(f.x) < 0.0
+            {
+                self.err(
+                    Diagnostic::warning(
+                        "the [frame] x axis points to the face's right: the left pupil (3.5) lies at −x of the right (3.6)",
+                    )
+                    .with_code("semantics::frame-flipped")
+                    .with_label(o.x.at.file, o.x.at.span, "x should point to the face's left")
+                    .with_help("x is the face's own left (the viewer's right); check the sign of `x` or the labels 3.5/3.6"),
+                );
+            }
+            return Some(f);
+        }
+        let derived = match frame::derive(fps, left, right) {
+            Ok(d) => d,
+            Err(e) => {
+                let (msg, help) = match e {
+                    FrameError::NoPupil(l) => {
+                        let (p, lids, role) = if l {
+                            ("3.5", "3.1 and 3.3", "left_eye")
+                        } else {
+                            ("3.6", "3.2 and 3.4", "right_eye")
+                        };
+                        (
+                            format!(
+                                "cannot derive the face frame: no {} pupil ({p}), no eyelid points {lids}, no `{role}` object",
+                                if l { "left" } else { "right" }
+                            ),
+                            format!("give {p} in [feature_points], or set the frame explicitly in [frame] (x = face's left, y = up)"),
+                        )
+                    }
+                    FrameError::PupilsCoincide => (
+                        "cannot derive the face frame: the left and right pupils are at the same place".to_string(),
+                        "check the vertices of 3.5 and 3.6, or set [frame]".to_string(),
+                    ),
+                    FrameError::NoChin => (
+                        "cannot derive the face frame: no point below the eyes (2.1 bottom of the chin, 2.10, 8.2, 2.3, 2.2, 8.1 or 9.15)".to_string(),
+                        "give 2.1 in [feature_points], or set [frame]".to_string(),
+                    ),
+                    FrameError::ChinOnEyeLine(c) => (
+                        format!("cannot derive the face frame: {c} lies on the line through the pupils"),
+                        format!("check the vertex of {c} and of the pupils, or set [frame]"),
+                    ),
+                };
+                let at = self.file_start();
+                self.err(
+                    Diagnostic::error(msg)
+                        .with_code("semantics::no-frame")
+                        .with_label(at.file, at.span, "in this file")
+                        .with_help(help),
+                );
+                return None;
+            }
+        };
+        for (p, side, lids, role) in [
+            (derived.left, "3.5", "3.1 and 3.3", "left_eye"),
+            (derived.right, "3.6", "3.2 and 3.4", "right_eye"),
+        ] {
+            let how = match p.source {
+                PupilSource::FeaturePoint => continue,
+                PupilSource::Eyelids => format!("the midpoint of the eyelid points {lids}"),
+                PupilSource::EyeObject => {
+                    format!("the centre of the `{role}` object's bounding box")
+                }
+            };
+            let at = self.sem.model.name.at;
+            self.err(
+                Diagnostic::warning(format!(
+                    "pupil {side} is not given; {how} stands in for it (face frame, ES0, ENS0)"
+                ))
+                .with_code("semantics::pupil-derived")
+                .with_label(at.file, at.span, "in this model")
+                .with_help(format!("give {side} in [feature_points] for an exact frame")),
+            );
+        }
+        if derived.chin != FpId::new(2, 1) {
+            let at = self.sem.model.name.at;
+            self.err(
+                Diagnostic::warning(format!(
+                    "the chin 2.1 is not given; {} gives the face's up direction",
+                    derived.chin
+                ))
+                .with_code("semantics::chin-derived")
+                .with_label(at.file, at.span, "in this model")
+                .with_help("give 2.1, or set [frame], if the face frame looks tilted"),
+            );
+        }
+        // A nose behind the eyes means left and right are swapped (z = x × y points backwards).
+        if let Some(&nose) = fps.get(&FpId::new(9, 3))
+            && derived.frame.to_face(nose).z < 0.0
+        {
+            let at = self
+                .sem
+                .feature_point(FpId::new(3, 5))
+                .map_or(self.sem.model.name.at, |b| b.id_at);
+            self.err(
+                Diagnostic::warning(
+                    "in the derived face frame the nose tip 9.3 is behind the eyes: are 3.5 and 3.6 swapped?",
+                )
+                .with_code("semantics::frame-flipped")
+                .with_label(at.file, at.span, "3.5 must be the face's LEFT pupil")
+                .with_help("3.5 is the face's own left pupil, on the viewer's right; 3.6 the other"),
+            );
+        }
+        Some(derived.frame)
+    }
+
+    fn fapu(
+        &mut self,
+        fps: &BTreeMap<FpId, DVec3>,
+        left: Option<frame::Pupil>,
+        right: Option<frame::Pupil>,
+        frame: &FaceFrame,
+    ) -> Option<Fapu> {
+        let mut x0 = BTreeMap::new();
+        let mut ok = true;
+        // ES0 first: the others are judged against it.
+        let order = [
+            FapuKind::Es,
+            FapuKind::Irisd,
+            FapuKind::Ens,
+            FapuKind::Mns,
+            FapuKind::Mw,
+        ];
+        debug_assert_eq!(order.len(), MEASURED.len());
+        for kind in order {
+            let name = neutral_name(kind);
+            if let Some(o) = self.sem.fapu_override(kind) {
+                x0.insert(kind, o.value.value);
+                continue;
+            }
+            let es0 = x0.get(&FapuKind::Es).copied();
+            match measure(kind, fps, left, right, frame) {
+                Ok(v) => {
+                    if kind == FapuKind::Irisd {
+                        if let Some(es0) = es0
+                            && (v <= 0.0 || plausibility(kind, v, es0) != Plausibility::Plausible)
+                        {
+                            let est = estimate_irisd0(es0);
+                            self.warn_estimated_irisd(Some(v), est, es0);
+                            x0.insert(kind, est);
+                            continue;
+                        }
+                    }
+                    if v <= 0.0 {
+                        ok = false;
+                        self.bad_sign(kind, v);
+                        continue;
+                    }
+                    if let Some(es0) = es0
+                        && let Plausibility::Implausible {
+                            ratio,
+                            typical,
+                            window,
+                        } = plausibility(kind, v, es0)
+                    {
+                        let def = standard().fapu_def(kind);
+                        let at = self.fapu_site(kind);
+                        self.err(
+                            Diagnostic::warning(format!(
+                                "{name} = {v:.4} is {ratio:.2} × ES0; a neutral face has about {typical:.2} ({:.2} to {:.2})",
+                                window.0, window.1
+                            ))
+                            .with_code("semantics::fapu-implausible")
+                            .with_label(at.file, at.span, format!("{name} measured from these points"))
+                            .with_note(format!(
+                                "{name}: {} ({})",
+                                def.map_or("", |d| d.description.as_str()),
+                                def.map_or("", |d| d.definition.as_str())
+                            ))
+                            .with_note(implausible_reason(kind, ratio > typical))
+                            .with_help(format!(
+                                "check the feature points, or set `{name} = …` in [fapu] (model units, before /1024)"
+                            )),
+                        );
+                    }
+                    x0.insert(kind, v);
+                }
+                Err(missing) => {
+                    if kind == FapuKind::Irisd
+                        && let Some(es0) = es0
+                    {
+                        let est = estimate_irisd0(es0);
+                        self.warn_estimated_irisd(None, est, es0);
+                        x0.insert(kind, est);
+                        continue;
+                    }
+                    ok = false;
+                    let ids: Vec<String> = missing.0.iter().map(FpId::to_string).collect();
+                    let at = self.file_start();
+                    self.err(
+                        Diagnostic::error(format!(
+                            "cannot measure {name}: feature point{} {} missing",
+                            if ids.len() == 1 { "" } else { "s" },
+                            ids.join(", ")
+                        ))
+                        .with_code("semantics::fapu-missing-fp")
+                        .with_label(at.file, at.span, "in this file")
+                        .with_note(
+                            standard()
+                                .fapu_def(kind)
+                                .map_or(String::new(), |d| format!("{name} = {}", d.definition)),
+                        )
+                        .with_help(format!(
+                            "give {} in [feature_points], or set `{name} = …` in [fapu] (model units, before /1024)",
+                            ids.join(" and ")
+                        )),
+                    );
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        let get = |k| x0.get(&k).copied().unwrap_or(0.0) / 1024.0;
+        let au = self
+            .sem
+            .fapu_override(FapuKind::Au)
+            .map_or(standard().au, |o| o.value.value);
+        Some(Fapu {
+            irisd: get(FapuKind::Irisd),
+            es: get(FapuKind::Es),
+            ens: get(FapuKind::Ens),
+            mns: get(FapuKind::Mns),
+            mw: get(FapuKind::Mw),
+            au,
+        })
+    }
+
+    /// Where to point for a FAPU measured from feature points: the first of its points.
+    fn fapu_site(&self, kind: FapuKind) -> SrcSpan {
+        standard()
+            .fapu_def(kind)
+            .and_then(|d| d.fps.iter().find_map(|id| self.sem.feature_point(*id)))
+            .map_or(self.sem.model.name.at, |b| b.id_at)
+    }
+
+    fn warn_estimated_irisd(&mut self, measured: Option<f64>, est: f64, es0: f64) {
+        let at = self.fapu_site(FapuKind::Irisd);
+        let typical = est / es0;
+        let what = match measured {
+            Some(v) => format!("IRISD0 measured as {v:.4} is implausible (eyes closed?)"),
+            None => "IRISD0 cannot be measured (no eyelid points 3.1/3.3 or 3.2/3.4)".to_string(),
+        };
+        self.err(
+            Diagnostic::warning(format!(
+                "{what}; estimated as {typical:.3} × ES0 = {est:.4}"
+            ))
+            .with_code("semantics::fapu-estimated")
+            .with_label(at.file, at.span, "IRISD0 is measured from here")
+            .with_note("IRISD0 is the distance between the upper and lower eyelid of the neutral face, eyelids tangent to the iris")
+            .with_help("set `IRISD0 = …` in [fapu] to the iris diameter in model units"),
+        );
+    }
+
+    fn bad_sign(&mut self, kind: FapuKind, v: f64) {
+        let name = neutral_name(kind);
+        let at = self.fapu_site(kind);
+        let def = standard().fapu_def(kind);
+        self.err(
+            Diagnostic::error(format!(
+                "{name} measures {v:.4}: its feature points are in the wrong order in the face frame"
+            ))
+            .with_code("semantics::fapu-sign")
+            .with_label(at.file, at.span, "measured from here")
+            .with_note(format!(
+                "{name} = {} must be positive (+x is the face's left, +y up)",
+                def.map_or("", |d| d.definition.as_str())
+            ))
+            .with_help(format!(
+                "check the labels (left and right swapped? upper and lower?), or set `{name} = …` in [fapu]"
+            )),
+        );
+    }
+
+    fn fap_table(&mut self) -> Option<FapImplTable> {
+        let mut table = match FapImplTable::try_standard() {
+            Ok(t) => t,
+            Err(e) => {
+                let at = self.file_start();
+                self.err(
+                    Diagnostic::error(format!("the built-in FAP implementation table is invalid: {e}"))
+                        .with_code("semantics::fap-table")
+                        .with_label(at.file, at.span, "while reading this model"),
+                );
+                return None;
+            }
+        };
+        let mut ok = true;
+        for o in &self.sem.faps {
+            if let Err(msg) = apply_override(&mut table, o.fap, &o.value) {
+                ok = false;
+                // Point at the key the message names, if any.
+                let at = o
+                    .keys
+                    .iter()
+                    .find(|(k, _)| msg.contains(&format!("`{k}`")))
+                    .map_or(o.at, |(_, at)| *at);
+                let name = standard().fap(o.fap).map_or("", |f| f.name.as_str());
+                self.err(
+                    Diagnostic::error(format!("[faps.{}] ({name}): {msg}", o.fap))
+                        .with_code("semantics::fap-override")
+                        .with_label(at.file, at.span, "in this override")
+                        .with_help("the fields of a FAP override are those of semantics/mpeg4/fap_impl.toml; see docs/semantics.md"),
+                );
+            }
+        }
+        ok.then_some(table)
+    }
+}
+
+fn implausible_reason(kind: FapuKind, large: bool) -> &'static str {
+    match (kind, large) {
+        (FapuKind::Irisd, false) => "the eyes may be closed or half closed in this mesh",
+        (FapuKind::Irisd, true) => "the eyes may be wide open, or the eyelid points misplaced",
+        (FapuKind::Mw, true) => "the mouth may be smiling or stretched in this mesh",
+        (FapuKind::Mw, false) => "the mouth may be pursed, or the lip corners misplaced",
+        (FapuKind::Mns, true) => "the upper lip may be raised, or 2.2 is on the outer lip",
+        (FapuKind::Mns, false) => "the mouth-nose points may be misplaced",
+        (FapuKind::Ens, _) => "the nose point 9.15 or the pupils may be misplaced",
+        _ => "a feature point may be misplaced",
+    }
+}

@@ -1,0 +1,378 @@
+//! Hostile and corrupt `.fdt` files: every one gives an `Err` with a message, never a panic.
+
+mod common;
+
+use common::{
+    Raw, assemble, fix_header_crc, fix_table_crc, put_u32, sample_bytes, split, with_section,
+};
+use fdt_table::{FdtError, read_fdt, read_fdt_header};
+use proptest::prelude::*;
+
+/// Reads `bytes`, which must fail; returns the message.
+fn fails(bytes: &[u8]) -> String {
+    match read_fdt(bytes) {
+        Ok(_) => panic!("a corrupt file was accepted"),
+        Err(e) => {
+            let m = e.to_string();
+            assert!(m.len() > 20, "message too terse: {m:?}");
+            m
+        }
+    }
+}
+
+fn assert_fails_with(bytes: &[u8], words: &str) {
+    let m = fails(bytes);
+    assert!(m.contains(words), "expected {words:?} in: {m}");
+}
+
+#[test]
+fn truncated_at_every_byte() {
+    let bytes = sample_bytes();
+    for len in 0..bytes.len() {
+        let m = fails(&bytes[..len]);
+        assert!(
+            m.contains("truncated") || m.contains("not an .fdt"),
+            "length {len}: {m}"
+        );
+    }
+    assert!(read_fdt(&bytes).is_ok());
+}
+
+#[test]
+fn every_flipped_bit_is_detected() {
+    let bytes = sample_bytes();
+    for bit in 0..bytes.len() * 8 {
+        let mut b = bytes.clone();
+        b[bit / 8] ^= 1 << (bit % 8);
+        fails(&b);
+    }
+}
+
+#[test]
+fn trailing_bytes_are_refused() {
+    let mut b = sample_bytes();
+    b.push(0);
+    assert_fails_with(&b, "follow the end");
+}
+
+#[test]
+fn not_an_fdt_file() {
+    assert_fails_with(b"#VRML V2.0 utf8\n", "not an .fdt file");
+    assert_fails_with(b"", "truncated");
+    assert!(matches!(
+        read_fdt(b"\x89FDX"),
+        Err(FdtError::BadMagic { .. })
+    ));
+}
+
+#[test]
+fn wrong_major_version_is_refused_and_newer_minor_is_read() {
+    let mut b = sample_bytes();
+    b[8] = 2;
+    fix_header_crc(&mut b);
+    assert_fails_with(&b, "version 2.0 is not supported");
+    assert!(matches!(
+        read_fdt_header(&b),
+        Err(FdtError::UnsupportedVersion { major: 2, minor: 0 })
+    ));
+
+    let (_, hash, secs) = split(&sample_bytes());
+    let newer = assemble(7, &hash, &secs);
+    assert_eq!(read_fdt(&newer).unwrap().header.version_minor, 7);
+}
+
+#[test]
+fn unknown_sections_are_skipped_unless_required() {
+    let (minor, hash, mut secs) = split(&sample_bytes());
+    secs.insert(
+        2,
+        Raw {
+            kind: *b"PRVW",
+            flags: 0,
+            data: vec![1, 2, 3],
+        },
+    );
+    let file = read_fdt(&assemble(minor, &hash, &secs)).unwrap();
+    assert_eq!(file.tables, common::sample_tables());
+    assert_eq!(file.sections.len(), 10);
+    secs[2].flags = 1;
+    assert_fails_with(
+        &assemble(minor, &hash, &secs),
+        "unknown kind PRVW and is marked required",
+    );
+}
+
+#[test]
+fn missing_and_duplicate_sections() {
+    let (minor, hash, secs) = split(&sample_bytes());
+    for k in [
+        b"STRS", b"META", b"TABL", b"MESH", b"XFRM", b"BRDR", b"INDX", b"DISP",
+    ] {
+        let without: Vec<Raw> = secs.iter().filter(|s| &s.kind != k).cloned().collect();
+        let m = fails(&assemble(minor, &hash, &without));
+        assert!(
+            m.contains("no ") && m.contains(std::str::from_utf8(k).unwrap()),
+            "{m}"
+        );
+    }
+    // NVTX is optional.
+    let without: Vec<Raw> = secs
+        .iter()
+        .filter(|s| &s.kind != b"NVTX")
+        .cloned()
+        .collect();
+    assert!(
+        read_fdt(&assemble(minor, &hash, &without))
+            .unwrap()
+            .vertex_counts
+            .is_empty()
+    );
+    let mut twice = secs.clone();
+    twice.push(secs[1].clone());
+    assert_fails_with(&assemble(minor, &hash, &twice), "two META sections");
+}
+
+#[test]
+fn absurd_section_count() {
+    let mut b = sample_bytes();
+    put_u32(&mut b, 24, u32::MAX);
+    fix_header_crc(&mut b);
+    assert_fails_with(&b, "section table of 4294967295 entries");
+}
+
+#[test]
+fn section_placement_is_checked() {
+    let bytes = sample_bytes();
+    let entry = |i: usize| 96 + 32 * i;
+    // Offset past the end, length past the end, misaligned, overlapping, inside the table.
+    let cases: Vec<(usize, usize, u64, &str)> = vec![
+        (0, 8, 1 << 40, "runs past the end"),
+        (0, 16, u64::MAX, "runs past the end"),
+        (1, 8, 0x1e8, "16-byte aligned"),
+        (1, 8, 0x180, "overlaps"),
+        (0, 8, 0x40, "16-byte aligned offset after the section table"),
+    ];
+    for (i, field, value, words) in cases {
+        let mut b = bytes.clone();
+        let at = entry(i) + field;
+        b[at..at + 8].copy_from_slice(&value.to_le_bytes());
+        fix_table_crc(&mut b, 9);
+        assert_fails_with(&b, words);
+    }
+    // Non-zero padding and unknown flag bits.
+    let mut b = bytes.clone();
+    b[0x1df] = 1;
+    assert_fails_with(&b, "padding");
+    let mut b = bytes.clone();
+    b[entry(3) + 4] = 4;
+    fix_table_crc(&mut b, 9);
+    assert_fails_with(&b, "unknown flag bits");
+}
+
+#[test]
+fn absurd_counts_in_every_directory() {
+    for k in [b"TABL", b"MESH", b"XFRM", b"NVTX"] {
+        for count in [u32::MAX, 1 << 28, 1000] {
+            let b = with_section(k, |d| put_u32(d, 0, count));
+            assert_fails_with(&b, "do not fit");
+        }
+        let b = with_section(k, |d| put_u32(d, 4, 0));
+        assert_fails_with(&b, "record size 0");
+        let b = with_section(k, |d| d.truncate(5));
+        assert_fails_with(&b, "too short");
+    }
+    let b = with_section(b"STRS", |d| put_u32(d, 0, u32::MAX));
+    assert_fails_with(&b, "4294967295 strings do not fit");
+}
+
+#[test]
+fn bad_ranges_and_references() {
+    // MESH record 1 (the worked example: borders from element 2) is at 8 + 32.
+    let m1 = 8 + 32;
+    let cases: Vec<(&[u8; 4], usize, u32, &str)> = vec![
+        (b"MESH", m1, 99, "string 99 does not exist"),
+        (b"MESH", m1 + 4, 0, "expected 2"),
+        (b"MESH", m1 + 8, u32::MAX, "run past the end of the BRDR"),
+        (b"MESH", m1 + 16, 7, "run past the end of the INDX"),
+        (b"MESH", m1 + 24, 2, "intervals"),
+        (b"MESH", m1 + 28, 1, "reserved"),
+        (b"TABL", 8 + 24 + 8, 5, "5 meshes from 1"),
+        (b"TABL", 8 + 24 + 4, 0, "expected 1"),
+        (
+            b"TABL",
+            8 + 48 + 16,
+            0,
+            "use 3 of 3 meshes and 0 of 1 transforms",
+        ),
+        (b"XFRM", 8 + 4, 9, "fieldId 9"),
+        (b"XFRM", 8, 1000, "string 1000"),
+        (b"META", 4, 77, "string 77"),
+        (
+            b"NVTX",
+            8 + 4,
+            50,
+            "moves vertex 50 of \"face\", which has 50 vertices",
+        ),
+        (b"NVTX", 8 + 8, 2, "listed twice"),
+        (b"STRS", 4 + 8, 3, "expected 11"),
+        (b"STRS", 4 + 12, 1000, "runs past"),
+    ];
+    for (k, at, v, words) in cases {
+        let b = with_section(k, |d| put_u32(d, at, v));
+        assert_fails_with(&b, words);
+    }
+    // Elements nobody uses, and array sections of a wrong length.
+    assert_fails_with(
+        &with_section(b"INDX", |d| d.extend_from_slice(&[0; 4])),
+        "belong to no record",
+    );
+    assert_fails_with(
+        &with_section(b"DISP", |d| d.extend_from_slice(&[0; 4])),
+        "not a multiple of the element size 12",
+    );
+    assert_fails_with(
+        &with_section(b"STRS", |d| d.push(b'x')),
+        "belong to no string",
+    );
+}
+
+#[test]
+fn table_rules_are_checked_on_read() {
+    // BRDR holds [0 63 | -1000 0 500 1000 | -10 0].
+    let b = with_section(b"BRDR", |d| put_u32(d, 8, 600));
+    assert_fails_with(&b, "not strictly increasing");
+    let b = with_section(b"BRDR", |d| put_u32(d, 12, 5));
+    assert_fails_with(&b, "do not contain 0");
+    let b = with_section(b"DISP", |d| put_u32(d, 16, f32::NAN.to_bits()));
+    assert_fails_with(&b, "not finite");
+    let b = with_section(b"XFRM", |d| put_u32(d, 8 + 20, f32::INFINITY.to_bits()));
+    assert_fails_with(&b, "non-finite");
+    let b = with_section(b"TABL", |d| d[8] = 0);
+    assert_fails_with(&b, "fapID 0 is outside");
+    let b = with_section(b"TABL", |d| d[9] = 65);
+    assert_fails_with(&b, "highLevelSelect 65");
+    let b = with_section(b"STRS", |d| {
+        let last = d.len() - 1;
+        d[last] = 0xff;
+    });
+    assert_fails_with(&b, "not valid UTF-8");
+}
+
+#[test]
+fn many_repeated_long_names_exceed_the_budget() {
+    // 20 000 meshes all naming one 64 KiB string: 1.3 GB of names from a ~0.7 MB file.
+    let name = "n".repeat(65_536);
+    let mut strs = Vec::new();
+    strs.extend_from_slice(&3u32.to_le_bytes());
+    for (off, len) in [(0u32, 0u32), (0, 0), (0, 65_536)] {
+        strs.extend_from_slice(&off.to_le_bytes());
+        strs.extend_from_slice(&len.to_le_bytes());
+    }
+    strs.extend_from_slice(name.as_bytes());
+    let n = 20_000u32;
+    let mut mesh = Vec::new();
+    mesh.extend_from_slice(&n.to_le_bytes());
+    mesh.extend_from_slice(&32u32.to_le_bytes());
+    let mut brdr = Vec::new();
+    for i in 0..n {
+        for v in [2, i, 1, 0, 0, 0, 0, 0] {
+            mesh.extend_from_slice(&v.to_le_bytes());
+        }
+        brdr.extend_from_slice(&0i32.to_le_bytes());
+    }
+    // One table (FAP 3, highLevelSelect 1) owning all meshes.
+    let mut tabl = Vec::new();
+    for v in [1u32, 24, u32::from_le_bytes([3, 1, 0, 0]), 0, n, 0, 0, 0] {
+        tabl.extend_from_slice(&v.to_le_bytes());
+    }
+    let dir0 = |size: u32| [0u32.to_le_bytes(), size.to_le_bytes()].concat();
+    let secs = vec![
+        Raw {
+            kind: *b"STRS",
+            flags: 1,
+            data: strs,
+        },
+        Raw {
+            kind: *b"META",
+            flags: 1,
+            data: [0u32.to_le_bytes(), 1u32.to_le_bytes()].concat(),
+        },
+        Raw {
+            kind: *b"TABL",
+            flags: 1,
+            data: tabl,
+        },
+        Raw {
+            kind: *b"MESH",
+            flags: 1,
+            data: mesh,
+        },
+        Raw {
+            kind: *b"XFRM",
+            flags: 1,
+            data: dir0(48),
+        },
+        Raw {
+            kind: *b"BRDR",
+            flags: 1,
+            data: brdr,
+        },
+        Raw {
+            kind: *b"INDX",
+            flags: 1,
+            data: vec![],
+        },
+        Raw {
+            kind: *b"DISP",
+            flags: 1,
+            data: vec![],
+        },
+    ];
+    let b = assemble(0, &[0; 32], &secs);
+    assert_fails_with(&b, "far more bytes than the file holds");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// Random edits of section bytes with the checksums made right again reach the deep
+    /// checks: whatever they do, the reader returns (Ok or Err) without panicking.
+    #[test]
+    fn random_section_edits_never_panic(which in 0usize..9, edits in proptest::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..6),
+                                        cut in proptest::option::of(any::<prop::sample::Index>())) {
+        let (minor, hash, mut secs) = split(&sample_bytes());
+        let d = &mut secs[which].data;
+        if !d.is_empty() {
+            for (i, v) in &edits {
+                let at = i.index(d.len());
+                d[at] = *v;
+            }
+        }
+        if let Some(c) = cut {
+            let len = d.len();
+            d.truncate(c.index(len + 1));
+        }
+        match read_fdt(&assemble(minor, &hash, &secs)) {
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+            // What the reader accepts is valid: it writes back and reads to the same tables.
+            Ok(file) => {
+                let counts: Vec<(&str, u32)> =
+                    file.vertex_counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+                let meta = fdt_table::FdtMeta {
+                    input_hash: file.header.input_hash,
+                    tool_version: &file.tool_version,
+                    model_name: &file.model_name,
+                    vertex_counts: &counts,
+                };
+                let again = read_fdt(&fdt_table::write_fdt(&file.tables, &meta).unwrap()).unwrap();
+                prop_assert_eq!(again.tables, file.tables);
+            }
+        }
+    }
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
+        let _ = read_fdt(&bytes);
+        let _ = read_fdt_header(&bytes);
+    }
+}
