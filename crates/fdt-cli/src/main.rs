@@ -52,6 +52,9 @@ struct BuildArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Also print the modelers' notes (interval borders chosen, pivots inserted, FAPs left out).
+    #[arg(short, long)]
+    verbose: bool,
 }
 
 #[derive(Args, Debug)]
@@ -169,7 +172,7 @@ fn build(a: &BuildArgs) -> i32 {
     } else if let Err(e) = fdt_build::write_atomic(output, &bytes) {
         return usage_error(&format!("cannot write {}: {e}", output.display()));
     }
-    if !a.quiet {
+    if a.verbose && !a.quiet {
         for n in &compiled.notes {
             match n.fap {
                 Some(f) => eprintln!("note: FAP {f}: {}", n.message),

@@ -5,7 +5,8 @@ use std::path::Path;
 use std::str::FromStr;
 
 /// An output (and `inspect` input) format of fdt-build.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Format {
     /// The project's binary FaceDefTables format (`.fdt`).
     Fdt,

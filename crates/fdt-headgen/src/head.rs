@@ -10,8 +10,8 @@ use crate::shapes::{
 };
 use crate::topology::{
     INNER_LIP_LOWER, INNER_LIP_UPPER, LEFT_EYE_LOWER, LEFT_EYE_UPPER, OUTER_LIP_LOWER,
-    OUTER_LIP_UPPER, RIGHT_EYE_LOWER, RIGHT_EYE_UPPER, check_contours, edge_map,
-    has_directed_edge, triangles_inside,
+    OUTER_LIP_UPPER, RIGHT_EYE_LOWER, RIGHT_EYE_UPPER, check_contours, edge_map, has_directed_edge,
+    triangles_inside,
 };
 use crate::vrml::snap;
 use glam::{DVec2, DVec3};
@@ -251,8 +251,18 @@ fn eye_item(side: &str, c: DVec3) -> (Item, DVec3) {
         def: format!("{side}Eye"),
         center: c,
         children: vec![
-            s(format!("{side}Eyeball"), format!("{side}EyeballMesh"), Material::glossy(0.95, 0.95, 0.92), ball),
-            s(format!("{side}Iris"), format!("{side}IrisMesh"), Material::glossy(0.28, 0.42, 0.55), iris),
+            s(
+                format!("{side}Eyeball"),
+                format!("{side}EyeballMesh"),
+                Material::glossy(0.95, 0.95, 0.92),
+                ball,
+            ),
+            s(
+                format!("{side}Iris"),
+                format!("{side}IrisMesh"),
+                Material::glossy(0.28, 0.42, 0.55),
+                iris,
+            ),
             Item::Transform {
                 def: format!("{side}Pupil"),
                 center: pupil_center,
@@ -297,12 +307,9 @@ fn shoulders(shape: &dyn Fn(&str, Material, TriMesh) -> Item) -> Item {
     .iter()
     .map(|&(y, rx, rz, e)| superellipse_ring(0.0, cz, y, rx, rz, e, seg))
     .collect();
-    let jacket = loft(
-        &jacket_rings,
-        None,
-        Some(DVec3::new(0.0, -30.0, cz)),
-        |p| DVec3::new(0.0, p.y.max(-29.0), cz),
-    );
+    let jacket = loft(&jacket_rings, None, Some(DVec3::new(0.0, -30.0, cz)), |p| {
+        DVec3::new(0.0, p.y.max(-29.0), cz)
+    });
     Item::Group {
         def: "Shoulders".into(),
         children: vec![
@@ -453,11 +460,7 @@ impl SkinBuilder {
             }
             columns.push(col);
         }
-        let pole = self.add(
-            SKULL_CENTER - DVec3::Z * SKULL_RADII.z,
-            border[0],
-            HAIR,
-        );
+        let pole = self.add(SKULL_CENTER - DVec3::Z * SKULL_RADII.z, border[0], HAIR);
         let m = columns.len();
         let mut tris = Vec::new();
         for j in 0..m {
@@ -488,7 +491,12 @@ impl SkinBuilder {
             .map(|(_, t)| *t)
             .collect();
         self.mesh.triangles = kept;
-        self.mesh.tex_coords = Some(self.tex.iter().map(|t| DVec2::new(round(t.x), round(t.y))).collect());
+        self.mesh.tex_coords = Some(
+            self.tex
+                .iter()
+                .map(|t| DVec2::new(round(t.x), round(t.y)))
+                .collect(),
+        );
         self.mesh.colors = Some(
             self.colors
                 .iter()
@@ -525,9 +533,17 @@ fn slerp(a: DVec3, b: DVec3, t: f64) -> DVec3 {
 
 /// The vertices enclosed by the outer lip contour (the contour included).
 fn lip_region(triangles: &[[u32; 3]]) -> BTreeSet<u32> {
-    let outer: BTreeSet<u32> = OUTER_LIP_UPPER.iter().chain(&OUTER_LIP_LOWER).copied().collect();
+    let outer: BTreeSet<u32> = OUTER_LIP_UPPER
+        .iter()
+        .chain(&OUTER_LIP_LOWER)
+        .copied()
+        .collect();
     let edges = edge_map(triangles);
-    let mut region: BTreeSet<u32> = INNER_LIP_UPPER.iter().chain(&INNER_LIP_LOWER).copied().collect();
+    let mut region: BTreeSet<u32> = INNER_LIP_UPPER
+        .iter()
+        .chain(&INNER_LIP_LOWER)
+        .copied()
+        .collect();
     let mut frontier: Vec<u32> = region.iter().copied().collect();
     while let Some(v) = frontier.pop() {
         if outer.contains(&v) {

@@ -44,6 +44,7 @@
 
 pub mod head;
 pub mod obj;
+pub mod pictures;
 pub mod raster;
 pub mod scene;
 pub mod semantics;

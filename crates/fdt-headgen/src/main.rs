@@ -19,13 +19,17 @@ fn main() -> ExitCode {
             }
             _ if input.is_none() => input = Some(a.clone()),
             _ => {
-                eprintln!("error: unexpected argument `{a}`\nusage: fdt-headgen <face.obj> -o <head.wrl>");
+                eprintln!(
+                    "error: unexpected argument `{a}`\nusage: fdt-headgen <face.obj> -o <head.wrl>"
+                );
                 return ExitCode::from(2);
             }
         }
     }
     let Some(input) = input else {
-        eprintln!("error: no input face given\nusage: fdt-headgen <mediapipe-face.obj> -o <reference-head.wrl>");
+        eprintln!(
+            "error: no input face given\nusage: fdt-headgen <mediapipe-face.obj> -o <reference-head.wrl>"
+        );
         return ExitCode::from(2);
     };
     let text = match std::fs::read_to_string(&input) {

@@ -121,11 +121,7 @@ fn resolve(word: &str, count: usize) -> Result<usize, String> {
     let r: i64 = word
         .parse()
         .map_err(|_| format!("`{word}` is not a vertex reference"))?;
-    let idx = if r > 0 {
-        r - 1
-    } else {
-        count as i64 + r
-    };
+    let idx = if r > 0 { r - 1 } else { count as i64 + r };
     if r == 0 || idx < 0 || idx >= count as i64 {
         return Err(format!(
             "reference {r} is outside the {count} elements defined so far"

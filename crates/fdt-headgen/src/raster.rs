@@ -35,7 +35,10 @@ impl View {
             ViewDir::RightSide => (d.z, -d.x),
         };
         (
-            DVec2::new(w as f64 / 2.0 + sx * self.scale, h as f64 / 2.0 - d.y * self.scale),
+            DVec2::new(
+                w as f64 / 2.0 + sx * self.scale,
+                h as f64 / 2.0 - d.y * self.scale,
+            ),
             depth,
         )
     }
@@ -125,7 +128,12 @@ impl Canvas {
             let p = t.map(|i| mesh.positions[i as usize]);
             let face_n = (p[1] - p[0]).cross(p[2] - p[0]);
             let s = t.map(|i| view.project(mesh.positions[i as usize], w, h));
-            let col = t.map(|i| mesh.colors.get(i as usize).copied().unwrap_or(DVec3::splat(0.8)));
+            let col = t.map(|i| {
+                mesh.colors
+                    .get(i as usize)
+                    .copied()
+                    .unwrap_or(DVec3::splat(0.8))
+            });
             let nrm = t.map(|i| normals[i as usize]);
             let (a, b, c) = (s[0].0, s[1].0, s[2].0);
             let area = (b - a).perp_dot(c - a);
@@ -213,9 +221,19 @@ impl Canvas {
                         }
                         for dy in 0..scale {
                             for dx in 0..scale {
-                                let (px, py) = (x + rx as i64 * scale + dx, y0 + ry as i64 * scale + dy);
+                                let (px, py) =
+                                    (x + rx as i64 * scale + dx, y0 + ry as i64 * scale + dy);
                                 if pass == 0 {
-                                    for (hx, hy) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (1, 1), (-1, 1), (1, -1)] {
+                                    for (hx, hy) in [
+                                        (-1, 0),
+                                        (1, 0),
+                                        (0, -1),
+                                        (0, 1),
+                                        (-1, -1),
+                                        (1, 1),
+                                        (-1, 1),
+                                        (1, -1),
+                                    ] {
                                         self.put(px + hx, py + hy, halo);
                                     }
                                 } else {
@@ -247,26 +265,84 @@ impl Canvas {
 /// Width in pixels and rows (7, most significant bit left) of a character of the font.
 fn glyph(c: char) -> (usize, [u8; 7]) {
     match c {
-        '0' => (5, [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110]),
-        '1' => (5, [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
-        '2' => (5, [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111]),
-        '3' => (5, [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110]),
-        '4' => (5, [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010]),
-        '5' => (5, [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110]),
-        '6' => (5, [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110]),
-        '7' => (5, [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000]),
-        '8' => (5, [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110]),
-        '9' => (5, [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100]),
+        '0' => (
+            5,
+            [
+                0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110,
+            ],
+        ),
+        '1' => (
+            5,
+            [
+                0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110,
+            ],
+        ),
+        '2' => (
+            5,
+            [
+                0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111,
+            ],
+        ),
+        '3' => (
+            5,
+            [
+                0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110,
+            ],
+        ),
+        '4' => (
+            5,
+            [
+                0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010,
+            ],
+        ),
+        '5' => (
+            5,
+            [
+                0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110,
+            ],
+        ),
+        '6' => (
+            5,
+            [
+                0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110,
+            ],
+        ),
+        '7' => (
+            5,
+            [
+                0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000,
+            ],
+        ),
+        '8' => (
+            5,
+            [
+                0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110,
+            ],
+        ),
+        '9' => (
+            5,
+            [
+                0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100,
+            ],
+        ),
         '.' => (2, [0, 0, 0, 0, 0, 0b11, 0b11]),
         '-' => (5, [0, 0, 0, 0b11111, 0, 0, 0]),
         ' ' => (3, [0; 7]),
-        _ => (5, [0b11111, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b11111]),
+        _ => (
+            5,
+            [
+                0b11111, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b11111,
+            ],
+        ),
     }
 }
 
 /// Width in pixels of `s` drawn at `scale`.
 pub fn text_width(s: &str, scale: i64) -> i64 {
-    s.chars().map(|c| (glyph(c).0 as i64 + 1) * scale).sum::<i64>() - scale
+    s.chars()
+        .map(|c| (glyph(c).0 as i64 + 1) * scale)
+        .sum::<i64>()
+        - scale
 }
 
 #[cfg(test)]
@@ -276,12 +352,35 @@ mod tests {
     #[test]
     fn nearer_triangle_wins() {
         let mut c = Canvas::new(20, 20, [0, 0, 0]);
-        let v = View { dir: ViewDir::Front, center: DVec3::ZERO, scale: 1.0, section_x: None };
-        let far = [DVec3::new(-9.0, -9.0, 0.0), DVec3::new(9.0, -9.0, 0.0), DVec3::new(0.0, 9.0, 0.0)];
+        let v = View {
+            dir: ViewDir::Front,
+            center: DVec3::ZERO,
+            scale: 1.0,
+            section_x: None,
+        };
+        let far = [
+            DVec3::new(-9.0, -9.0, 0.0),
+            DVec3::new(9.0, -9.0, 0.0),
+            DVec3::new(0.0, 9.0, 0.0),
+        ];
         let near: Vec<DVec3> = far.iter().map(|p| *p + DVec3::Z).collect();
         let tri = [[0u32, 1, 2]];
-        c.draw_mesh(&v, &DrawMesh { positions: &near, triangles: &tri, colors: &[DVec3::X; 3] });
-        c.draw_mesh(&v, &DrawMesh { positions: &far, triangles: &tri, colors: &[DVec3::Y; 3] });
+        c.draw_mesh(
+            &v,
+            &DrawMesh {
+                positions: &near,
+                triangles: &tri,
+                colors: &[DVec3::X; 3],
+            },
+        );
+        c.draw_mesh(
+            &v,
+            &DrawMesh {
+                positions: &far,
+                triangles: &tri,
+                colors: &[DVec3::Y; 3],
+            },
+        );
         let i = (10 * 20 + 10) * 3;
         assert!(c.rgb[i] > 0 && c.rgb[i + 1] == 0, "{:?}", &c.rgb[i..i + 3]);
         assert_eq!(c.depth_at(10, 10), 1.0);
@@ -289,7 +388,12 @@ mod tests {
 
     #[test]
     fn side_view_puts_the_face_front_on_the_right() {
-        let v = View { dir: ViewDir::RightSide, center: DVec3::ZERO, scale: 10.0, section_x: None };
+        let v = View {
+            dir: ViewDir::RightSide,
+            center: DVec3::ZERO,
+            scale: 10.0,
+            section_x: None,
+        };
         let (p, d) = v.project(DVec3::new(-1.0, 0.0, 2.0), 100, 100);
         assert_eq!(p, DVec2::new(70.0, 50.0));
         assert_eq!(d, 1.0);
@@ -299,7 +403,7 @@ mod tests {
     fn text_and_png() {
         let mut c = Canvas::new(40, 12, [255, 255, 255]);
         c.text(DVec2::new(1.0, 1.0), "2.10", 1, [0, 0, 0], [255, 255, 255]);
-        assert!(c.rgb.iter().any(|&b| b == 0));
+        assert!(c.rgb.contains(&0));
         assert_eq!(text_width("2.1", 1), 5 + 1 + 2 + 1 + 5);
         let png = c.to_png().unwrap();
         assert_eq!(&png[1..4], b"PNG");

@@ -104,7 +104,9 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
     if let Some(objs) = t.get("objects").and_then(|o| o.as_table()) {
         for (role, v) in objs {
             let entries: Vec<(String, &toml::Value)> = match v.as_table() {
-                Some(extra) if role == "extra" => extra.iter().map(|(k, v)| (k.clone(), v)).collect(),
+                Some(extra) if role == "extra" => {
+                    extra.iter().map(|(k, v)| (k.clone(), v)).collect()
+                }
                 _ => vec![(role.clone(), v)],
             };
             for (role, v) in entries {
@@ -112,7 +114,9 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
                     Some(name) if !object_meshes(scene, name).is_empty() => {
                         out.roles.insert(role, name.to_string());
                     }
-                    Some(name) => errors.push(format!("role {role}: no object `{name}` with a mesh")),
+                    Some(name) => {
+                        errors.push(format!("role {role}: no object `{name}` with a mesh"))
+                    }
                     None => errors.push(format!("role {role}: expected an object name")),
                 }
             }
@@ -130,7 +134,10 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
                 None
             }
             _ => {
-                errors.push(format!("{fp}: object `{name}` has {} meshes; name one of them", m.len()));
+                errors.push(format!(
+                    "{fp}: object `{name}` has {} meshes; name one of them",
+                    m.len()
+                ));
                 None
             }
         }
@@ -139,7 +146,10 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
         let pos = scene.world_positions(mesh);
         let p = usize::try_from(v).ok().and_then(|i| pos.get(i).copied());
         if p.is_none() {
-            errors.push(format!("{fp}: vertex {v} is outside the {} vertices", pos.len()));
+            errors.push(format!(
+                "{fp}: vertex {v} is outside the {} vertices",
+                pos.len()
+            ));
         }
         p
     };
@@ -158,22 +168,39 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
             }
             let obj = v.get("object").and_then(|o| o.as_str());
             let r = if let Some(p) = v.get("point").and_then(|p| p.as_array()) {
-                let c: Vec<f64> = p.iter().filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64))).collect();
+                let c: Vec<f64> = p
+                    .iter()
+                    .filter_map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                    .collect();
                 if c.len() == 3 {
-                    Some(ResolvedFp { position: DVec3::new(c[0], c[1], c[2]), object: None, vertex: None })
+                    Some(ResolvedFp {
+                        position: DVec3::new(c[0], c[1], c[2]),
+                        object: None,
+                        vertex: None,
+                    })
                 } else {
                     errors.push(format!("{label}: point needs 3 numbers"));
                     None
                 }
-            } else if let (Some(o), Some(vx)) = (obj, v.get("vertex").and_then(|x| x.as_integer())) {
+            } else if let (Some(o), Some(vx)) = (obj, v.get("vertex").and_then(|x| x.as_integer()))
+            {
                 mesh_of(o, &mut errors, label)
                     .and_then(|m| vertex(m, vx, &mut errors, label))
-                    .map(|p| ResolvedFp { position: p, object: Some(o.to_string()), vertex: Some(vx as u32) })
-            } else if let (Some(o), Some(list)) = (obj, v.get("centroid").and_then(|x| x.as_array())) {
+                    .map(|p| ResolvedFp {
+                        position: p,
+                        object: Some(o.to_string()),
+                        vertex: Some(vx as u32),
+                    })
+            } else if let (Some(o), Some(list)) =
+                (obj, v.get("centroid").and_then(|x| x.as_array()))
+            {
                 mesh_of(o, &mut errors, label).and_then(|m| {
                     let ps: Option<Vec<DVec3>> = list
                         .iter()
-                        .map(|x| x.as_integer().and_then(|i| vertex(m, i, &mut errors, label)))
+                        .map(|x| {
+                            x.as_integer()
+                                .and_then(|i| vertex(m, i, &mut errors, label))
+                        })
                         .collect();
                     ps.filter(|p| !p.is_empty()).map(|p| ResolvedFp {
                         position: p.iter().sum::<DVec3>() / p.len() as f64,
@@ -182,7 +209,9 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
                     })
                 })
             } else {
-                errors.push(format!("{label}: give `point`, or `object` with `vertex` or `centroid`"));
+                errors.push(format!(
+                    "{label}: give `point`, or `object` with `vertex` or `centroid`"
+                ));
                 None
             };
             if let Some(r) = r {
@@ -197,7 +226,8 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
                     errors.push(format!("{label} is both given and declared absent"))
                 }
                 Ok(fp) => {
-                    out.absent.insert(fp, why.as_str().unwrap_or_default().to_string());
+                    out.absent
+                        .insert(fp, why.as_str().unwrap_or_default().to_string());
                 }
                 Err(e) => errors.push(e),
             }
@@ -208,7 +238,11 @@ pub fn resolve(text: &str, scene: &Scene, standard: &[Fp]) -> Result<Resolved, V
             errors.push(format!("{fp} is neither given nor declared absent"));
         }
     }
-    if errors.is_empty() { Ok(out) } else { Err(errors) }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
 }
 
 /// A scene holding an OBJ mesh as one object named `name` (an OBJ without `o`/`g` lines is
@@ -232,12 +266,22 @@ pub fn scene_from_obj(name: &str, obj: &ObjMesh) -> Scene {
     };
     Scene {
         nodes: vec![
-            Node { name: None, parent: None, children: vec![NodeId(1)], kind: NodeKind::Group(GroupKind::Group), use_of: None, span: None },
+            Node {
+                name: None,
+                parent: None,
+                children: vec![NodeId(1)],
+                kind: NodeKind::Group(GroupKind::Group),
+                use_of: None,
+                span: None,
+            },
             Node {
                 name: Some(name.to_string()),
                 parent: Some(NodeId(0)),
                 children: Vec::new(),
-                kind: NodeKind::Shape { mesh: Some(MeshId(0)), appearance: Appearance::default() },
+                kind: NodeKind::Shape {
+                    mesh: Some(MeshId(0)),
+                    appearance: Appearance::default(),
+                },
                 use_of: None,
                 span: None,
             },
@@ -282,7 +326,9 @@ skin = "tri"
 "#;
         let r = resolve(text, &tri_scene(), &std).unwrap();
         assert_eq!(r.points[&Fp(2, 1)].position, DVec3::new(2.0, 0.0, 0.0));
-        assert!((r.points[&Fp(2, 2)].position - DVec3::new(2.0 / 3.0, 2.0 / 3.0, 0.0)).length() < 1e-12);
+        assert!(
+            (r.points[&Fp(2, 2)].position - DVec3::new(2.0 / 3.0, 2.0 / 3.0, 0.0)).length() < 1e-12
+        );
         assert_eq!(r.points[&Fp(7, 1)].position, DVec3::new(1.0, 2.0, 3.5));
         assert_eq!(r.absent[&Fp(6, 1)], "no tongue");
     }

@@ -61,7 +61,11 @@ pub fn loft(
 }
 
 /// Flips every triangle whose normal points towards the enclosed point `inside(centroid)`.
-pub fn orient_outward(positions: &[DVec3], triangles: &mut [[u32; 3]], inside: impl Fn(DVec3) -> DVec3) {
+pub fn orient_outward(
+    positions: &[DVec3],
+    triangles: &mut [[u32; 3]],
+    inside: impl Fn(DVec3) -> DVec3,
+) {
     for t in triangles.iter_mut() {
         let [a, b, c] = t.map(|i| positions[i as usize]);
         let n = (b - a).cross(c - a);
@@ -75,7 +79,13 @@ pub fn orient_outward(positions: &[DVec3], triangles: &mut [[u32; 3]], inside: i
 /// A point on the sphere of `radius` around `center` at polar angle `theta` from the +z axis
 /// and azimuth `phi` (from +x towards +y).
 fn on_sphere(center: DVec3, radius: f64, theta: f64, phi: f64) -> DVec3 {
-    center + radius * DVec3::new(theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos())
+    center
+        + radius
+            * DVec3::new(
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            )
 }
 
 /// A UV sphere with its poles on the z axis; vertex 0 is the front pole (+z).
@@ -98,7 +108,14 @@ pub fn uv_sphere(center: DVec3, radius: f64, rings: usize, segments: usize) -> T
 
 /// The part of a sphere between polar angles `theta0` and `theta1` around +z (a disc cap
 /// with its pole as vertex 0 when `theta0` is 0, else a ring band).
-pub fn sphere_band(center: DVec3, radius: f64, theta0: f64, theta1: f64, rings: usize, segments: usize) -> TriMesh {
+pub fn sphere_band(
+    center: DVec3,
+    radius: f64,
+    theta0: f64,
+    theta1: f64,
+    rings: usize,
+    segments: usize,
+) -> TriMesh {
     let first = usize::from(theta0 <= 0.0);
     let rs: Vec<Vec<DVec3>> = (first..=rings)
         .map(|k| {
@@ -149,7 +166,11 @@ pub fn teeth_arch(a: &Arch) -> (TriMesh, ArchLandmarks) {
     let mut rings = Vec::new();
     for k in 0..=n {
         let t = a.max_angle * (2.0 * k as f64 / n as f64 - 1.0);
-        let c = DVec3::new(a.width * t.sin(), 0.0, a.front_z - a.depth * (1.0 - t.cos()));
+        let c = DVec3::new(
+            a.width * t.sin(),
+            0.0,
+            a.front_z - a.depth * (1.0 - t.cos()),
+        );
         let out = DVec3::new(a.depth * t.sin(), 0.0, a.width * t.cos()).normalize();
         let th = a.thickness * (1.0 + 1.2 * (t / a.max_angle).powi(2));
         let back = c - out * th;
@@ -286,7 +307,15 @@ pub fn back_half_ellipsoid(center: DVec3, radii: DVec3, rings: usize, segments: 
 
 /// A ring of `segments` points of a superellipse (`exponent` 2 = ellipse, larger = boxier)
 /// of half axes `rx`, `rz` at height `y` around `(cx, cz)`.
-pub fn superellipse_ring(cx: f64, cz: f64, y: f64, rx: f64, rz: f64, exponent: f64, segments: usize) -> Vec<DVec3> {
+pub fn superellipse_ring(
+    cx: f64,
+    cz: f64,
+    y: f64,
+    rx: f64,
+    rz: f64,
+    exponent: f64,
+    segments: usize,
+) -> Vec<DVec3> {
     (0..segments)
         .map(|j| {
             let phi = TAU * j as f64 / segments as f64;
@@ -325,7 +354,11 @@ mod tests {
         assert_eq!(s.positions.len(), 7 * 12 + 2);
         assert!(closed(&s));
         assert!(outward(&s, c));
-        assert!(s.positions.iter().all(|p| (p.distance(c) - 1.5).abs() < 1e-5));
+        assert!(
+            s.positions
+                .iter()
+                .all(|p| (p.distance(c) - 1.5).abs() < 1e-5)
+        );
         assert_eq!(s.positions[0], snap(c + DVec3::Z * 1.5));
     }
 
@@ -352,7 +385,10 @@ mod tests {
         };
         let (m, lm) = teeth_arch(&a);
         assert!(closed(&m));
-        let (t, b) = (m.positions[lm.front_top as usize], m.positions[lm.front_bottom as usize]);
+        let (t, b) = (
+            m.positions[lm.front_top as usize],
+            m.positions[lm.front_bottom as usize],
+        );
         assert_eq!(t, DVec3::new(0.0, 1.0, 5.0));
         assert_eq!(b, DVec3::new(0.0, 0.0, 5.0));
         let zmax = m.positions.iter().map(|p| p.z).fold(f64::MIN, f64::max);

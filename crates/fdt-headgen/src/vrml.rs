@@ -64,7 +64,11 @@ pub fn write_vrml(scene: &HeadScene) -> String {
         }
     }
     out.push('\n');
-    let _ = writeln!(out, "WorldInfo {{\n  title {}\n  info [", string(&scene.title));
+    let _ = writeln!(
+        out,
+        "WorldInfo {{\n  title {}\n  info [",
+        string(&scene.title)
+    );
     for i in &scene.info {
         let _ = writeln!(out, "    {}", string(i));
     }
@@ -130,7 +134,11 @@ fn write_shape(out: &mut String, s: &Shape, depth: usize) {
     let ind = "  ".repeat(depth);
     let _ = writeln!(out, "{ind}DEF {} Shape {{", s.def);
     write_material(out, &s.material, &ind);
-    let _ = writeln!(out, "{ind}  geometry DEF {} IndexedFaceSet {{", s.geometry_def);
+    let _ = writeln!(
+        out,
+        "{ind}  geometry DEF {} IndexedFaceSet {{",
+        s.geometry_def
+    );
     write_mesh(out, &s.mesh, &format!("{ind}    "));
     let _ = writeln!(out, "{ind}  }}\n{ind}}}");
 }
@@ -176,7 +184,10 @@ mod tests {
         assert_eq!(fmt_num(1e-7), "0");
         assert_eq!(fmt_num(-1.5), "-1.5");
         assert_eq!(fmt_num(123456.0000004), "123456");
-        assert_eq!(snap(DVec3::new(-1e-9, 0.12345649, 2.0)), DVec3::new(0.0, 0.123456, 2.0));
+        assert_eq!(
+            snap(DVec3::new(-1e-9, 0.12345649, 2.0)),
+            DVec3::new(0.0, 0.123456, 2.0)
+        );
     }
 
     #[test]

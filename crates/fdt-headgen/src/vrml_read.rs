@@ -122,9 +122,12 @@ fn tokenize(text: &str) -> Result<Vec<(Tok, usize)>, String> {
                 let first = w.as_bytes()[0];
                 if first.is_ascii_digit() || first == b'-' || first == b'+' || first == b'.' {
                     let v: f64 = if let Some(h) = w.strip_prefix("0x") {
-                        i64::from_str_radix(h, 16).map(|v| v as f64).map_err(|_| format!("line {line}: bad number `{w}`"))?
+                        i64::from_str_radix(h, 16)
+                            .map(|v| v as f64)
+                            .map_err(|_| format!("line {line}: bad number `{w}`"))?
                     } else {
-                        w.parse().map_err(|_| format!("line {line}: bad number `{w}`"))?
+                        w.parse()
+                            .map_err(|_| format!("line {line}: bad number `{w}`"))?
                     };
                     out.push((Tok::Num(v), line));
                 } else {
@@ -146,7 +149,10 @@ impl Parser {
         self.toks.get(self.pos).map(|t| &t.0)
     }
     fn line(&self) -> usize {
-        self.toks.get(self.pos).or(self.toks.last()).map_or(0, |t| t.1)
+        self.toks
+            .get(self.pos)
+            .or(self.toks.last())
+            .map_or(0, |t| t.1)
     }
     fn next(&mut self) -> Option<Tok> {
         let t = self.toks.get(self.pos).map(|t| t.0.clone());
@@ -232,7 +238,10 @@ impl Parser {
                 let Some(Tok::Str(s)) = self.next() else {
                     return self.err("expected a string");
                 };
-                { let _ = s; Ok(Value::Strs) }
+                {
+                    let _ = s;
+                    Ok(Value::Strs)
+                }
             }
             Some(Tok::Num(_)) => {
                 let mut v = Vec::new();
@@ -254,7 +263,9 @@ impl Parser {
                         Some(Tok::RBracket) => break,
                         Some(Tok::Num(x)) => nums.push(x),
                         Some(Tok::Str(s)) => strs.push(s),
-                        Some(Tok::Word(w)) if w == "TRUE" || w == "FALSE" => nums.push(f64::from(u8::from(w == "TRUE"))),
+                        Some(Tok::Word(w)) if w == "TRUE" || w == "FALSE" => {
+                            nums.push(f64::from(u8::from(w == "TRUE")))
+                        }
                         None => return self.err("list is not closed"),
                         Some(t) => return self.err(&format!("unexpected {t:?} in a list")),
                     }
@@ -262,7 +273,10 @@ impl Parser {
                 Ok(if !nodes.is_empty() {
                     Value::Nodes(nodes)
                 } else if !strs.is_empty() {
-                    { let _ = strs; Value::Strs }
+                    {
+                        let _ = strs;
+                        Value::Strs
+                    }
                 } else {
                     Value::Nums(nums)
                 })
@@ -284,7 +298,11 @@ impl RawNode {
     }
     fn vec3(&self, name: &str, default: DVec3) -> DVec3 {
         let v = self.nums(name);
-        if v.len() >= 3 { DVec3::new(v[0], v[1], v[2]) } else { default }
+        if v.len() >= 3 {
+            DVec3::new(v[0], v[1], v[2])
+        } else {
+            default
+        }
     }
     fn node(&self, name: &str) -> Option<&RawNode> {
         match self.field(name) {
@@ -302,7 +320,9 @@ impl RawNode {
 }
 
 fn triples(v: &[f64]) -> Vec<DVec3> {
-    v.chunks_exact(3).map(|c| DVec3::new(c[0], c[1], c[2])).collect()
+    v.chunks_exact(3)
+        .map(|c| DVec3::new(c[0], c[1], c[2]))
+        .collect()
 }
 
 /// Reads VRML97 text of the supported subset.
@@ -440,7 +460,10 @@ fn convert(out: &mut VrmlScene, r: &RawNode, parent: Option<NodeId>) -> Result<N
                         .collect()
                 })
                 .unwrap_or_default();
-            let colors = g.node("color").map(|c| triples(&c.nums("color"))).unwrap_or_default();
+            let colors = g
+                .node("color")
+                .map(|c| triples(&c.nums("color")))
+                .unwrap_or_default();
             let mesh = Mesh {
                 name: g.def.clone(),
                 coord_name: g.node("coord").and_then(|c| c.def.clone()),

@@ -84,7 +84,10 @@ fn mediapipe_face_resolves_cleanly() {
         "models/mediapipe-face/mediapipe-face.obj",
         "models/mediapipe-face/semantics.toml",
     );
-    assert_eq!(model.feature_points.len() + model.absent_feature_points.len(), 84);
+    assert_eq!(
+        model.feature_points.len() + model.absent_feature_points.len(),
+        84
+    );
     report(&model, &warnings);
     let bad = unexpected(&model, &warnings);
     assert!(bad.is_empty(), "{}", bad.join("\n"));
@@ -96,9 +99,17 @@ fn reference_head_resolves_cleanly() {
         "models/reference-head/reference-head.wrl",
         "models/reference-head/semantics.toml",
     );
-    assert_eq!(model.feature_points.len() + model.absent_feature_points.len(), 84);
+    assert_eq!(
+        model.feature_points.len() + model.absent_feature_points.len(),
+        84
+    );
     // Every built-in role but hair is played.
-    assert_eq!(model.roles.len(), 14, "{:?}", model.roles.keys().collect::<Vec<_>>());
+    assert_eq!(
+        model.roles.len(),
+        14,
+        "{:?}",
+        model.roles.keys().collect::<Vec<_>>()
+    );
     report(&model, &warnings);
     let bad = unexpected(&model, &warnings);
     assert!(bad.is_empty(), "{}", bad.join("\n"));
@@ -107,7 +118,10 @@ fn reference_head_resolves_cleanly() {
 #[test]
 fn small_head_resolves_cleanly() {
     let (model, warnings) = check("tests/heads/small-head.wrl", "tests/heads/small-head.toml");
-    assert_eq!(model.feature_points.len() + model.absent_feature_points.len(), 84);
+    assert_eq!(
+        model.feature_points.len() + model.absent_feature_points.len(),
+        84
+    );
     report(&model, &warnings);
     let bad = unexpected(&model, &warnings);
     assert!(bad.is_empty(), "{}", bad.join("\n"));

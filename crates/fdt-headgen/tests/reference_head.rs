@@ -52,7 +52,10 @@ fn generator_output_is_byte_identical_to_the_committed_model() {
 #[test]
 fn tovrmlx3d_reads_the_heads_without_a_message() {
     for file in [HEAD, "tests/heads/small-head.wrl"] {
-        let out = match std::process::Command::new("tovrmlx3d").arg(repo(file)).output() {
+        let out = match std::process::Command::new("tovrmlx3d")
+            .arg(repo(file))
+            .output()
+        {
             Ok(o) => o,
             Err(e) => {
                 eprintln!("skipped: tovrmlx3d is not installed ({e}); install view3dscene");
@@ -60,7 +63,10 @@ fn tovrmlx3d_reads_the_heads_without_a_message() {
             }
         };
         let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success() && stderr.is_empty(), "{file}: {stderr}");
+        assert!(
+            out.status.success() && stderr.is_empty(),
+            "{file}: {stderr}"
+        );
         assert!(String::from_utf8_lossy(&out.stdout).contains("DEF LeftPupil"));
     }
 }
@@ -77,7 +83,11 @@ fn skin_keeps_the_face_vertices_in_order() {
     let face = read_obj(&read(FACE)).unwrap();
     let s = head_scene();
     let (_, skin) = mesh(&s, "Face");
-    let seam: Vec<u32> = INNER_LIP_UPPER[1..10].iter().chain(&INNER_LIP_LOWER[1..10]).copied().collect();
+    let seam: Vec<u32> = INNER_LIP_UPPER[1..10]
+        .iter()
+        .chain(&INNER_LIP_LOWER[1..10])
+        .copied()
+        .collect();
     for (i, p) in face.positions.iter().enumerate() {
         if seam.contains(&(i as u32)) {
             continue;
@@ -94,7 +104,10 @@ fn lips_meet_on_a_seam_and_can_part() {
     let tris = &s.scene.mesh(m).triangles;
     for k in 1..10 {
         let (u, l) = (INNER_LIP_UPPER[k], INNER_LIP_LOWER[k]);
-        assert_eq!(skin[u as usize], skin[l as usize], "seam pair {u}/{l} should touch");
+        assert_eq!(
+            skin[u as usize], skin[l as usize],
+            "seam pair {u}/{l} should touch"
+        );
     }
     // No triangle joins an upper-lip seam vertex to a lower-lip one: the lips are separate.
     let upper = &INNER_LIP_UPPER[1..10];
@@ -105,9 +118,15 @@ fn lips_meet_on_a_seam_and_can_part() {
         assert!(!(u && l), "triangle {t:?} bridges the lips");
     }
     // The eye openings have no triangle inside either.
-    for (up, lo) in [(&LEFT_EYE_UPPER, &LEFT_EYE_LOWER), (&RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER)] {
+    for (up, lo) in [
+        (&LEFT_EYE_UPPER, &LEFT_EYE_LOWER),
+        (&RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER),
+    ] {
         let on = |v: &u32| up.contains(v) || lo.contains(v);
-        assert!(!tris.iter().any(|t| t.iter().all(on)), "an eye is still closed");
+        assert!(
+            !tris.iter().any(|t| t.iter().all(on)),
+            "an eye is still closed"
+        );
     }
 }
 
@@ -115,21 +134,40 @@ fn lips_meet_on_a_seam_and_can_part() {
 fn eyes_are_centred_under_the_lids_which_rest_on_them() {
     let s = head_scene();
     let (_, skin) = mesh(&s, "Face");
-    for (side, up, lo) in [("Left", &LEFT_EYE_UPPER, &LEFT_EYE_LOWER), ("Right", &RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER)] {
+    for (side, up, lo) in [
+        ("Left", &LEFT_EYE_UPPER, &LEFT_EYE_LOWER),
+        ("Right", &RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER),
+    ] {
         let node = s.scene.find_node(&format!("{side}Eye")).unwrap();
         let NodeKind::Transform(t) = &s.scene.node(node).kind else {
             panic!("{side}Eye is not a Transform")
         };
         let (_, ball) = mesh(&s, &format!("{side}Eyeball"));
         let centre = ball.iter().copied().sum::<DVec3>() / ball.len() as f64;
-        assert!((centre - t.center).length() < 1e-6, "{side}Eye centre is not the eyeball's");
-        assert!(ball.iter().all(|p| (p.distance(t.center) - EYE_RADIUS).abs() < 1e-5));
-        let nearest = up.iter().chain(lo.iter()).map(|&v| skin[v as usize].distance(t.center)).fold(f64::INFINITY, f64::min);
-        assert!((nearest - EYE_RADIUS - LID_CLEARANCE).abs() < 1e-5, "{side}: nearest lid vertex at {nearest}");
+        assert!(
+            (centre - t.center).length() < 1e-6,
+            "{side}Eye centre is not the eyeball's"
+        );
+        assert!(
+            ball.iter()
+                .all(|p| (p.distance(t.center) - EYE_RADIUS).abs() < 1e-5)
+        );
+        let nearest = up
+            .iter()
+            .chain(lo.iter())
+            .map(|&v| skin[v as usize].distance(t.center))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (nearest - EYE_RADIUS - LID_CLEARANCE).abs() < 1e-5,
+            "{side}: nearest lid vertex at {nearest}"
+        );
         // The pupil: its vertex 0 is the frontmost point of the eye, on the gaze axis (+z).
         let (_, pupil) = mesh(&s, &format!("{side}Pupil"));
         assert!(pupil.iter().all(|p| p.z <= pupil[0].z));
-        assert!((DVec2::new(pupil[0].x, pupil[0].y) - DVec2::new(t.center.x, t.center.y)).length() < 1e-9);
+        assert!(
+            (DVec2::new(pupil[0].x, pupil[0].y) - DVec2::new(t.center.x, t.center.y)).length()
+                < 1e-9
+        );
     }
 }
 
@@ -139,7 +177,14 @@ fn eyes_are_centred_under_the_lids_which_rest_on_them() {
 fn nothing_pokes_through_the_skin() {
     let s = head_scene();
     let (m, skin) = mesh(&s, "Face");
-    let face_tris: Vec<[u32; 3]> = s.scene.mesh(m).triangles.iter().copied().filter(|t| t.iter().all(|&v| (v as usize) < FACE_VERTICES)).collect();
+    let face_tris: Vec<[u32; 3]> = s
+        .scene
+        .mesh(m)
+        .triangles
+        .iter()
+        .copied()
+        .filter(|t| t.iter().all(|&v| (v as usize) < FACE_VERTICES))
+        .collect();
     let skin_z_at = |q: DVec2| -> Vec<f64> {
         face_tris
             .iter()
@@ -153,7 +198,8 @@ fn nothing_pokes_through_the_skin() {
                 let w0 = (b2 - q).perp_dot(c2 - q) / area;
                 let w1 = (c2 - q).perp_dot(a2 - q) / area;
                 let w2 = 1.0 - w0 - w1;
-                (w0 >= -1e-9 && w1 >= -1e-9 && w2 >= -1e-9).then(|| w0 * a.z + w1 * b.z + w2 * c.z)
+                (w0 >= -1e-9 && w1 >= -1e-9 && w2 >= -1e-9)
+                    .then_some(w0 * a.z + w1 * b.z + w2 * c.z)
             })
             .collect()
     };
@@ -168,11 +214,24 @@ fn nothing_pokes_through_the_skin() {
         inside
     };
     let opening = |up: &[u32], lo: &[u32]| -> Vec<DVec2> {
-        up.iter().chain(lo.iter().rev()).map(|&v| skin[v as usize].truncate()).collect()
+        up.iter()
+            .chain(lo.iter().rev())
+            .map(|&v| skin[v as usize].truncate())
+            .collect()
     };
-    let eyes = [opening(&LEFT_EYE_UPPER, &LEFT_EYE_LOWER), opening(&RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER)];
+    let eyes = [
+        opening(&LEFT_EYE_UPPER, &LEFT_EYE_LOWER),
+        opening(&RIGHT_EYE_UPPER, &RIGHT_EYE_LOWER),
+    ];
     let mut checked = 0;
-    for obj in ["LeftEye", "RightEye", "UpperTeeth", "LowerTeeth", "Tongue", "MouthCavity"] {
+    for obj in [
+        "LeftEye",
+        "RightEye",
+        "UpperTeeth",
+        "LowerTeeth",
+        "Tongue",
+        "MouthCavity",
+    ] {
         for id in object_meshes(&s.scene, obj) {
             for p in s.scene.world_positions(id) {
                 let q = p.truncate();
@@ -184,7 +243,10 @@ fn nothing_pokes_through_the_skin() {
                 let front = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
                 // The eyeballs touch the lids (clearance 0.01); the mouth keeps a 0.05 margin.
                 let margin = if obj.ends_with("Eye") { 0.0 } else { 0.05 };
-                assert!(p.z < front - margin, "{obj} vertex {p} pokes through the skin (skin z {front})");
+                assert!(
+                    p.z < front - margin,
+                    "{obj} vertex {p} pokes through the skin (skin z {front})"
+                );
                 checked += 1;
             }
         }
@@ -196,7 +258,12 @@ fn nothing_pokes_through_the_skin() {
 fn feature_points_of_the_generated_objects_are_where_the_standard_puts_them() {
     let s = head_scene();
     let standard = standard_fps(&read("semantics/mpeg4/feature_points.toml")).unwrap();
-    let sem = resolve(&read("models/reference-head/semantics.toml"), &s.scene, &standard).unwrap();
+    let sem = resolve(
+        &read("models/reference-head/semantics.toml"),
+        &s.scene,
+        &standard,
+    )
+    .unwrap();
     let fp = |g: u8, i: u8| sem.points[&Fp(g, i)].position;
     // Tongue: 6.1 is its frontmost vertex, 6.3/6.4 its widest, 6.2 on top between them.
     let (_, tongue) = mesh(&s, "Tongue");
@@ -208,7 +275,12 @@ fn feature_points_of_the_generated_objects_are_where_the_standard_puts_them() {
     assert!(fp(6, 2).x == 0.0 && fp(6, 2).y > fp(6, 3).y);
     // Neutral face: the tip touches the boundary between the upper and lower teeth.
     let boundary = 0.5 * (fp(9, 10).y + fp(9, 11).y);
-    assert!((fp(6, 1).y - boundary).abs() < 0.1, "tongue tip {} vs teeth {}", fp(6, 1).y, boundary);
+    assert!(
+        (fp(6, 1).y - boundary).abs() < 0.1,
+        "tongue tip {} vs teeth {}",
+        fp(6, 1).y,
+        boundary
+    );
     // Teeth: 9.8 above 9.10 (upper), 9.11 above 9.9 (lower), touching, on the midline front.
     assert!(fp(9, 8).y > fp(9, 10).y && fp(9, 10).y > fp(9, 11).y && fp(9, 11).y > fp(9, 9).y);
     assert!(fp(9, 10).y - fp(9, 11).y < 0.05);
@@ -219,20 +291,40 @@ fn feature_points_of_the_generated_objects_are_where_the_standard_puts_them() {
     assert!((fp(9, 10).y - fp(2, 2).y).abs() < 0.02);
     assert!(fp(9, 10).z < fp(2, 2).z && fp(9, 10).z > fp(2, 2).z - 1.0);
     // Pupils: 3.5 on the left (+x), mirrored by 3.6.
-    assert!(fp(3, 5).x > 0.0 && (fp(3, 5) + fp(3, 6) * DVec3::new(1.0, -1.0, -1.0)).length() < 1e-9);
+    assert!(
+        fp(3, 5).x > 0.0 && (fp(3, 5) + fp(3, 6) * DVec3::new(1.0, -1.0, -1.0)).length() < 1e-9
+    );
     // 7.1 is the Head Transform's centre and lies inside the neck.
     assert_eq!(fp(7, 1), TOP_OF_SPINE);
     let head = s.scene.find_node("Head").unwrap();
-    let NodeKind::Transform(t) = &s.scene.node(head).kind else { panic!("Head is not a Transform") };
+    let NodeKind::Transform(t) = &s.scene.node(head).kind else {
+        panic!("Head is not a Transform")
+    };
     assert_eq!(t.center, TOP_OF_SPINE);
     let (_, neck) = mesh(&s, "Neck");
     let top = neck.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max);
-    let (lo, hi) = neck.iter().fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| (a.min(*p), b.max(*p)));
-    assert!(TOP_OF_SPINE.y < top && TOP_OF_SPINE.x > lo.x && TOP_OF_SPINE.x < hi.x && TOP_OF_SPINE.z > lo.z && TOP_OF_SPINE.z < hi.z);
+    let (lo, hi) = neck
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(a, b), p| {
+            (a.min(*p), b.max(*p))
+        });
+    assert!(
+        TOP_OF_SPINE.y < top
+            && TOP_OF_SPINE.x > lo.x
+            && TOP_OF_SPINE.x < hi.x
+            && TOP_OF_SPINE.z > lo.z
+            && TOP_OF_SPINE.z < hi.z
+    );
     // The back of the head: 11.4 highest, 11.6 rearmost.
     let (_, skin) = mesh(&s, "Face");
-    assert_eq!(fp(11, 4).y, skin.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max));
-    assert_eq!(fp(11, 6).z, skin.iter().map(|p| p.z).fold(f64::INFINITY, f64::min));
+    assert_eq!(
+        fp(11, 4).y,
+        skin.iter().map(|p| p.y).fold(f64::NEG_INFINITY, f64::max)
+    );
+    assert_eq!(
+        fp(11, 6).z,
+        skin.iter().map(|p| p.z).fold(f64::INFINITY, f64::min)
+    );
 }
 
 #[test]
@@ -241,7 +333,22 @@ fn build_rejects_a_face_without_the_mediapipe_topology() {
     let e = build_head(&small).unwrap_err();
     assert!(e.contains("468"), "{e}");
     let mut face = read_obj(&read(FACE)).unwrap();
-    face.triangles.retain(|t| !(t.contains(&13) && t.contains(&82)));
+    face.triangles
+        .retain(|t| !(t.contains(&13) && t.contains(&82)));
     let e = build_head(&face).unwrap_err();
     assert!(e.contains("82") && e.contains("13"), "{e}");
+}
+
+/// The committed pictures are what `fdt-headgen-pictures -o docs/img/models` writes now.
+#[test]
+fn committed_pictures_are_up_to_date() {
+    let files = fdt_headgen::pictures::render_all(&repo("")).unwrap();
+    assert_eq!(files.len(), 11);
+    for (name, png) in files {
+        let committed = std::fs::read(repo("docs/img/models").join(&name)).unwrap_or_default();
+        assert!(
+            committed == png,
+            "docs/img/models/{name} is out of date: run\n  cargo run -p fdt-headgen --bin fdt-headgen-pictures -- -o docs/img/models"
+        );
+    }
 }

@@ -79,6 +79,18 @@ pub fn plan(model: &FaceModel) -> TransformPlan {
             .get(n)
             .is_some_and(|e| e.kind == MoveKind::Transform)
     };
+    // The head's pivots come first: they wrap the eyes, whose own pivots are then inserted
+    // directly above the eye nodes, inside the head's.
+    if [48, 49, 50].iter().any(|n| wanted(*n)) {
+        match head_slots(model, &mut p, &mut taken) {
+            Ok(()) => {}
+            Err(why) => {
+                for n in [48, 49, 50] {
+                    p.unavailable.insert(n, why.clone());
+                }
+            }
+        }
+    }
     for side in [Side::Left, Side::Right] {
         let (yaw, pitch, thrust, dilate) = match side {
             Side::Left => (23, 25, 27, 29),
@@ -113,13 +125,39 @@ pub fn plan(model: &FaceModel) -> TransformPlan {
             // The pitch (inner) slot may be the eye's own Transform; yaw always wraps outside
             // it. Pivots are recorded outer-first so that a later one above the same node ends
             // up inside the earlier one.
-            let existing =
-                suitable_transform(&model.scene, eye.node, &eye.meshes, centre, tol_eye(model));
+            // A pupil outside the eye's subtree must turn with it: wrap both when they are
+            // siblings, else say that it stays behind.
+            let scene = &model.scene;
+            let pupil = model
+                .role(&side.pupil_role())
+                .filter(|pu| !is_ancestor_or_self(scene, eye.node, pu.node));
+            let mut group = vec![eye.node];
+            if let Some(pu) = pupil {
+                let cover = sibling_cover(scene, &[eye.node, pu.node]);
+                if cover.contains(&eye.node) && cover.contains(&pu.node) && cover.len() == 2 {
+                    group = cover;
+                } else {
+                    p.notes.push(format!(
+                        "the {} pupil `{}` is neither inside `{}` nor beside it, so it does not turn with the eye",
+                        side.name(),
+                        pu.name,
+                        eye.name
+                    ));
+                }
+            }
+            let existing = if group.len() == 1 {
+                suitable_transform(scene, eye.node, &eye.meshes, centre, tol_eye(model))
+            } else {
+                None
+            };
             let base = eye.name.clone();
-            let wrap = existing.as_ref().and_then(|s| s.node).unwrap_or(eye.node);
-            let outer = new_pivot(
+            let wrap = existing
+                .as_ref()
+                .and_then(|s| s.node)
+                .map_or(group.clone(), |n| vec![n]);
+            let outer = new_pivot_over(
                 &mut p,
-                &model.scene,
+                scene,
                 &mut taken,
                 &format!("{base}_yaw"),
                 wrap,
@@ -131,12 +169,12 @@ pub fn plan(model: &FaceModel) -> TransformPlan {
             );
             let inner = match existing {
                 Some(s) => s,
-                None => new_pivot(
+                None => new_pivot_over(
                     &mut p,
-                    &model.scene,
+                    scene,
                     &mut taken,
                     &format!("{base}_pitch"),
-                    eye.node,
+                    group,
                     centre,
                     format!(
                         "no Transform of `{base}` is centred on the fitted {} eyeball centre with a neutral rotation",
@@ -155,16 +193,6 @@ pub fn plan(model: &FaceModel) -> TransformPlan {
                 }
                 Err(why) => {
                     p.unavailable.insert(dilate, why);
-                }
-            }
-        }
-    }
-    if [48, 49, 50].iter().any(|n| wanted(*n)) {
-        match head_slots(model, &mut p, &mut taken) {
-            Ok(()) => {}
-            Err(why) => {
-                for n in [48, 49, 50] {
-                    p.unavailable.insert(n, why.clone());
                 }
             }
         }

@@ -420,7 +420,10 @@ impl FapImpl {
             ));
         }
         if self.sign != 1 && self.sign != -1 {
-            return Err(format!("FAP {fap}: `sign` must be 1 or -1, not {}", self.sign));
+            return Err(format!(
+                "FAP {fap}: `sign` must be 1 or -1, not {}",
+                self.sign
+            ));
         }
         if self.range[0] > 0 || self.range[1] < 0 || self.range[0] == self.range[1] {
             return Err(format!(
@@ -437,12 +440,10 @@ impl FapImpl {
         match self.kind {
             MoveKind::Slide | MoveKind::Translate => {
                 if self.fp.is_none() {
-                    return Err(format!(
-                        "FAP {fap}: a {} FAP needs `fp`",
-                        self.kind.name()
-                    ));
+                    return Err(format!("FAP {fap}: a {} FAP needs `fp`", self.kind.name()));
                 }
-                let whole_object = matches!(self.weight, WeightFn::Constant | WeightFn::Radial { .. });
+                let whole_object =
+                    matches!(self.weight, WeightFn::Constant | WeightFn::Radial { .. });
                 if self.region.is_none() && (self.kind == MoveKind::Slide || !whole_object) {
                     return Err(format!(
                         "FAP {fap}: a {} FAP with {} weights needs a `region`",
@@ -517,7 +518,11 @@ impl FapImplTable {
 /// Merges a `[faps.N]` table of `semantics.toml` into the entry of FAP `fap`, field by field
 /// (nested tables such as `region` or `weight.a` merge too; arrays replace). A FAP without a
 /// default entry must be given completely. The result is validated.
-pub fn apply_override(table: &mut FapImplTable, fap: u8, value: &toml::Value) -> Result<(), String> {
+pub fn apply_override(
+    table: &mut FapImplTable,
+    fap: u8,
+    value: &toml::Value,
+) -> Result<(), String> {
     let Some(over) = value.as_table() else {
         return Err(format!("`faps.{fap}` must be a table of fields"));
     };
@@ -539,8 +544,7 @@ fn merge(base: &mut toml::Value, over: &toml::Value) {
         (toml::Value::Table(b), toml::Value::Table(o)) => {
             for (k, v) in o {
                 // A different weight function replaces the whole weight table.
-                let replace = k == "function"
-                    && b.get(k).and_then(|x| x.as_str()) != v.as_str();
+                let replace = k == "function" && b.get(k).and_then(|x| x.as_str()) != v.as_str();
                 if replace {
                     b.clear();
                     b.insert(k.clone(), v.clone());
@@ -575,7 +579,8 @@ mod tests {
     fn override_merges_fields() {
         let mut t = FapImplTable::standard();
         let before = t.get(5).unwrap().clone();
-        let v: toml::Value = toml::from_str("tolerance = 0.01\nweight = { a = { up = 0.5 } }").unwrap();
+        let v: toml::Value =
+            toml::from_str("tolerance = 0.01\nweight = { a = { up = 0.5 } }").unwrap();
         apply_override(&mut t, 5, &v).unwrap();
         let after = t.get(5).unwrap();
         assert_eq!(after.tolerance, 0.01);
@@ -592,7 +597,8 @@ mod tests {
     #[test]
     fn override_can_change_weight_function() {
         let mut t = FapImplTable::standard();
-        let v: toml::Value = toml::from_str("weight = { function = \"exponential\", k = 2.0 }").unwrap();
+        let v: toml::Value =
+            toml::from_str("weight = { function = \"exponential\", k = 2.0 }").unwrap();
         apply_override(&mut t, 5, &v).unwrap();
         assert!(matches!(t.get(5).unwrap().weight, WeightFn::Exponential { k, .. } if k == 2.0));
     }

@@ -64,7 +64,9 @@ pub fn measure(
         FapuKind::Irisd => {
             let eyes: Vec<f64> = [((3, 1), (3, 3)), ((3, 2), (3, 4))]
                 .iter()
-                .filter_map(|&((g1, i1), (g2, i2))| Some((get(g1, i1)? - get(g2, i2)?).dot(frame.y)))
+                .filter_map(|&((g1, i1), (g2, i2))| {
+                    Some((get(g1, i1)? - get(g2, i2)?).dot(frame.y))
+                })
                 .collect();
             if eyes.is_empty() {
                 Err(need(&[(3, 1), (3, 3), (3, 2), (3, 4)]))

@@ -39,9 +39,19 @@ pub fn pupil(
     left: bool,
 ) -> Option<Pupil> {
     let (p, up, low, role) = if left {
-        (FpId::new(3, 5), FpId::new(3, 1), FpId::new(3, 3), Role::LeftEye)
+        (
+            FpId::new(3, 5),
+            FpId::new(3, 1),
+            FpId::new(3, 3),
+            Role::LeftEye,
+        )
     } else {
-        (FpId::new(3, 6), FpId::new(3, 2), FpId::new(3, 4), Role::RightEye)
+        (
+            FpId::new(3, 6),
+            FpId::new(3, 2),
+            FpId::new(3, 4),
+            Role::RightEye,
+        )
     };
     if let Some(&pos) = fps.get(&p) {
         return Some(Pupil {
@@ -73,10 +83,13 @@ pub fn pupils(
     let left = pupil(fps, roles, scene, true);
     let right = pupil(fps, roles, scene, false);
     let centre = |role: Role| {
-        roles.get(&role).and_then(|o| bbox_centre(scene, &o.meshes)).map(|c| Pupil {
-            position: c,
-            source: PupilSource::EyeObject,
-        })
+        roles
+            .get(&role)
+            .and_then(|o| bbox_centre(scene, &o.meshes))
+            .map(|c| Pupil {
+                position: c,
+                source: PupilSource::EyeObject,
+            })
     };
     let is_eye = |p: Option<Pupil>| p.is_some_and(|p| p.source == PupilSource::EyeObject);
     match (is_eye(left), is_eye(right)) {
@@ -100,15 +113,8 @@ pub fn bbox_centre(scene: &Scene, meshes: &[fdt_scene::MeshId]) -> Option<DVec3>
 }
 
 /// Midline points below the eyes that can stand in for the chin, in order of preference.
-pub const CHIN_CANDIDATES: &[(u8, u8)] = &[
-    (2, 1),
-    (2, 10),
-    (8, 2),
-    (2, 3),
-    (2, 2),
-    (8, 1),
-    (9, 15),
-];
+pub const CHIN_CANDIDATES: &[(u8, u8)] =
+    &[(2, 1), (2, 10), (8, 2), (2, 3), (2, 2), (8, 1), (9, 15)];
 
 /// Why the frame could not be derived.
 #[derive(Debug, Clone, PartialEq)]
@@ -257,7 +263,12 @@ mod tests {
 
     #[test]
     fn explicit_axes_are_orthonormalised() {
-        let f = from_axes(DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.1, 3.0, 0.0), DVec3::ONE).unwrap();
+        let f = from_axes(
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(0.1, 3.0, 0.0),
+            DVec3::ONE,
+        )
+        .unwrap();
         assert!((f.y - DVec3::Y).length() < 1e-12);
         assert!((f.z - DVec3::Z).length() < 1e-12);
         assert!(from_axes(DVec3::X, DVec3::X, DVec3::ZERO).is_none());

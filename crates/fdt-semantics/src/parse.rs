@@ -17,7 +17,10 @@ use std::path::Path;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue};
 
-type Entry<'a, 'i> = (&'a Spanned<std::borrow::Cow<'i, str>>, &'a Spanned<DeValue<'i>>);
+type Entry<'a, 'i> = (
+    &'a Spanned<std::borrow::Cow<'i, str>>,
+    &'a Spanned<DeValue<'i>>,
+);
 
 const TOP_KEYS: &[&str] = &[
     "model",
@@ -65,8 +68,8 @@ pub fn load_semantics(
             }
         };
         let name = list_path.display().to_string();
-        let entries =
-            parse_feature_point_list(&name, &list_text, sources).map_err(SemanticsError::Invalid)?;
+        let entries = parse_feature_point_list(&name, &list_text, sources)
+            .map_err(SemanticsError::Invalid)?;
         merge_feature_point_list(&mut sem, entries, &mut diags);
         if diags.has_errors() {
             return Err(SemanticsError::Invalid(diags));
@@ -104,11 +107,15 @@ fn duplicate_fp(id: FpId, at: SrcSpan, first: SrcSpan) -> Diagnostic {
 }
 
 fn defined_and_absent(id: FpId, at: SrcSpan, absent: SrcSpan) -> Diagnostic {
-    Diagnostic::error(format!("feature point {id} is both given and declared absent"))
-        .with_code("semantics::absent-and-defined")
-        .with_label(at.file, at.span, "given here")
-        .with_label(absent.file, absent.span, "declared absent here")
-        .with_help(format!("remove {id} from [absent] or remove its definition"))
+    Diagnostic::error(format!(
+        "feature point {id} is both given and declared absent"
+    ))
+    .with_code("semantics::absent-and-defined")
+    .with_label(at.file, at.span, "given here")
+    .with_label(absent.file, absent.span, "declared absent here")
+    .with_help(format!(
+        "remove {id} from [absent] or remove its definition"
+    ))
 }
 
 /// Parses and checks a semantics file held in memory (it is added to `sources` as `name`).
@@ -286,10 +293,9 @@ fn check_fp_label(label: &str, at: SrcSpan, diags: &mut Diagnostics) -> Option<F
         Ok(id) => id,
         Err(e) => {
             diags.push(
-                Diagnostic::error(format!("`{label}` is not a feature point label"))
+                Diagnostic::error(e)
                     .with_code("semantics::unknown-fp")
                     .with_label(at.file, at.span, "not a label")
-                    .with_note(e)
                     .with_help("feature point labels are `group.index`, like `2.1` or `11.6`"),
             );
             return None;
@@ -331,6 +337,12 @@ fn unknown_fp(id: FpId, at: SrcSpan) -> Diagnostic {
         .with_help(help)
 }
 
+fn misplaced_top_level(key: &str) -> String {
+    format!(
+        "`{key}` is a top-level key: TOML puts every key after a [table] header into that table, so write `{key}` above the first header"
+    )
+}
+
 struct Parser {
     file: FileId,
     diags: Diagnostics,
@@ -367,13 +379,19 @@ impl Parser {
         self.diags.push(d);
     }
 
-    fn unknown_key(&mut self, table: &str, key: &Spanned<std::borrow::Cow<'_, str>>, keys: &[&str]) {
+    fn unknown_key(
+        &mut self,
+        table: &str,
+        key: &Spanned<std::borrow::Cow<'_, str>>,
+        keys: &[&str],
+    ) {
         let name = key.get_ref().as_ref();
         let mut d = Diagnostic::error(format!("unknown key `{name}` in {table}"))
             .with_code("semantics::unknown-key")
             .with_label(self.file, Span::from(key.span()), "unknown key");
         d = match nearest(name, keys.iter().copied()) {
             Some(s) => d.with_help(format!("did you mean `{s}`?")),
+            None if TOP_KEYS.contains(&name) => d.with_help(misplaced_top_level(name)),
             None => d.with_help(format!("the keys of {table} are: {}", keys.join(", "))),
         };
         self.error(d);
@@ -385,12 +403,21 @@ impl Parser {
             type_name(v.get_ref())
         ))
         .with_code("semantics::wrong-type")
-        .with_label(self.file, Span::from(v.span()), format!("expected {expected}"))
+        .with_label(
+            self.file,
+            Span::from(v.span()),
+            format!("expected {expected}"),
+        )
         .with_help(help.to_string());
         self.error(d);
     }
 
-    fn string(&mut self, what: &str, v: &Spanned<DeValue<'_>>, help: &str) -> Option<Located<String>> {
+    fn string(
+        &mut self,
+        what: &str,
+        v: &Spanned<DeValue<'_>>,
+        help: &str,
+    ) -> Option<Located<String>> {
         match v.get_ref() {
             DeValue::String(s) => Some(Located {
                 value: s.to_string(),
@@ -420,7 +447,9 @@ impl Parser {
 
     fn number(&mut self, what: &str, v: &Spanned<DeValue<'_>>) -> Option<f64> {
         let n = match v.get_ref() {
-            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix()).ok().map(|i| i as f64),
+            DeValue::Integer(i) => i64::from_str_radix(i.as_str(), i.radix())
+                .ok()
+                .map(|i| i as f64),
             DeValue::Float(f) => f.as_str().parse::<f64>().ok(),
             _ => {
                 self.wrong_type(what, v, "a number", "write a number such as `1.5`");
@@ -451,7 +480,7 @@ impl Parser {
                 }),
                 _ => {
                     self.error(
-                        Diagnostic::error(format!("{what} `{i}` is not a vertex index"))
+                        Diagnostic::error(format!("{what}: `{i}` is not a vertex index"))
                             .with_code("semantics::bad-vertex")
                             .with_label(self.file, Span::from(v.span()), "negative or too large")
                             .with_help("vertex indices count from 0 in the mesh's positions"),
@@ -510,7 +539,9 @@ impl Parser {
         let mut frame = None;
         let mut fapu = Vec::new();
         let mut faps = Vec::new();
+        let mut sections = Vec::new();
         for (k, v) in entries(doc) {
+            sections.push((k.get_ref().to_string(), self.at(k.span())));
             match k.get_ref().as_ref() {
                 "model" => {
                     model_key = Some(k.span());
@@ -573,10 +604,15 @@ impl Parser {
             frame,
             fapu,
             faps,
+            sections,
         })
     }
 
-    fn model(&mut self, v: &Spanned<DeValue<'_>>, key: std::ops::Range<usize>) -> Option<ModelInfo> {
+    fn model(
+        &mut self,
+        v: &Spanned<DeValue<'_>>,
+        key: std::ops::Range<usize>,
+    ) -> Option<ModelInfo> {
         let t = self.table("[model]", v, "write `[model]` followed by `name = \"…\"`")?;
         let mut name = None;
         let mut info = ModelInfo {
@@ -633,8 +669,11 @@ impl Parser {
 
     fn objects(&mut self, v: &Spanned<DeValue<'_>>) -> Vec<ObjectBinding> {
         let mut out = Vec::new();
-        let Some(t) = self.table("[objects]", v, "write `[objects]` followed by `skin = \"…\"`")
-        else {
+        let Some(t) = self.table(
+            "[objects]",
+            v,
+            "write `[objects]` followed by `skin = \"…\"`",
+        ) else {
             return out;
         };
         let help = "write the scene object's name in quotes (a VRML DEF name, an OBJ o/g name, a glTF node name)";
@@ -679,6 +718,7 @@ impl Parser {
                     .with_label(self.file, Span::from(k.span()), "unknown role");
                 d = match nearest(key, keys.iter().copied()) {
                     Some(s) => d.with_help(format!("did you mean `{s}`?")),
+                    None if TOP_KEYS.contains(&key) => d.with_help(misplaced_top_level(key)),
                     None => d.with_help(format!(
                         "the built-in roles are {}; put other roles in [objects.extra]",
                         Role::BUILT_IN.join(", ")
@@ -813,10 +853,7 @@ impl Parser {
                 None
             }
             _ => {
-                conflict(
-                    self,
-                    "give exactly one of `vertex`, `centroid` or `point`",
-                );
+                conflict(self, "give exactly one of `vertex`, `centroid` or `point`");
                 None
             }
         }
@@ -851,7 +888,11 @@ impl Parser {
         out
     }
 
-    fn frame(&mut self, v: &Spanned<DeValue<'_>>, key: std::ops::Range<usize>) -> Option<FrameOverride> {
+    fn frame(
+        &mut self,
+        v: &Spanned<DeValue<'_>>,
+        key: std::ops::Range<usize>,
+    ) -> Option<FrameOverride> {
         let t = self.table(
             "[frame]",
             v,
@@ -959,7 +1000,9 @@ impl Parser {
                         .with_help(if kind == FapuKind::Au {
                             "AU is an angle in radians; the standard's is 1e-5".to_string()
                         } else {
-                            format!("{key} is a distance in model units, before the division by 1024")
+                            format!(
+                                "{key} is a distance in model units, before the division by 1024"
+                            )
                         }),
                 );
                 continue;
@@ -990,8 +1033,13 @@ impl Parser {
                         .with_code("semantics::unknown-fap")
                         .with_label(self.file, Span::from(k.span()), "expected 1 to 68");
                     d = match std.fap_by_name(key) {
-                        Some(f) => d.with_help(format!("{key} is FAP {}: write `[faps.{}]`", f.number, f.number)),
-                        None => d.with_help("FAP override tables are named by number, like `[faps.19]`"),
+                        Some(f) => d.with_help(format!(
+                            "{key} is FAP {}: write `[faps.{}]`",
+                            f.number, f.number
+                        )),
+                        None => {
+                            d.with_help("FAP override tables are named by number, like `[faps.19]`")
+                        }
                     };
                     self.error(d);
                     continue;

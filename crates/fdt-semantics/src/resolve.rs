@@ -12,7 +12,7 @@ use crate::model::*;
 use crate::schema::{FpSpec, Located, SemanticsFile, SrcSpan};
 use crate::standard::standard;
 use crate::suggest::nearest;
-use fdt_diag::{Diagnostic, Diagnostics, SourceMap, Span};
+use fdt_diag::{Diagnostic, Diagnostics, SourceMap};
 use fdt_scene::{MeshId, NodeId, Scene};
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -59,8 +59,10 @@ pub fn resolve(
         let _ = r.fap_table();
         return Err(r.diags);
     }
-    let positions: BTreeMap<FpId, DVec3> =
-        feature_points.iter().map(|(k, v)| (*k, v.position)).collect();
+    let positions: BTreeMap<FpId, DVec3> = feature_points
+        .iter()
+        .map(|(k, v)| (*k, v.position))
+        .collect();
     let (left, right) = frame::pupils(&positions, &roles, &scene);
     let face_frame = r.frame(&positions, left, right);
     let fapu = face_frame.map(|f| r.fapu(&positions, left, right, &f));
@@ -107,11 +109,12 @@ enum Found {
 }
 
 impl Resolver<'_> {
-    fn file_start(&self) -> SrcSpan {
-        SrcSpan {
-            file: self.sem.file,
-            span: Span::new(0, 0),
-        }
+    /// Where to point for a problem of the whole model: the `[feature_points]` header if there
+    /// is one, else the model's name.
+    fn model_site(&self) -> SrcSpan {
+        self.sem
+            .section("feature_points")
+            .unwrap_or(self.sem.model.name.at)
     }
 
     fn err(&mut self, d: Diagnostic) {
@@ -150,7 +153,11 @@ impl Resolver<'_> {
             None if names.is_empty() => d.with_help("the scene has no named objects"),
             None => {
                 let shown: Vec<&str> = names.iter().take(12).copied().collect();
-                let more = if names.len() > shown.len() { ", …" } else { "" };
+                let more = if names.len() > shown.len() {
+                    ", …"
+                } else {
+                    ""
+                };
                 d.with_help(format!(
                     "the scene's objects are: {}{more}",
                     shown.join(", ")
@@ -240,10 +247,13 @@ impl Resolver<'_> {
                 [m] => Some(*m),
                 [] => {
                     self.err(
-                        Diagnostic::error(format!("{what}: the object `{}` has no mesh", obj.value))
-                            .with_code("semantics::empty-object")
-                            .with_label(obj.at.file, obj.at.span, "no geometry below it")
-                            .with_help("name the object that holds the vertex"),
+                        Diagnostic::error(format!(
+                            "{what}: the object `{}` has no mesh",
+                            obj.value
+                        ))
+                        .with_code("semantics::empty-object")
+                        .with_label(obj.at.file, obj.at.span, "no geometry below it")
+                        .with_help("name the object that holds the vertex"),
                     );
                     None
                 }
@@ -409,11 +419,14 @@ impl Resolver<'_> {
         for (g, ids) in by_group {
             d = d.with_note(format!("group {g}: {}", ids.join(" ")));
         }
-        let faps: Vec<String> = missing
+        let mut fap_numbers: Vec<u8> = missing
             .iter()
             .filter_map(|id| std.fp(*id))
-            .flat_map(|f| f.affected_by.iter().map(u8::to_string))
+            .flat_map(|f| f.affected_by.iter().copied())
             .collect();
+        fap_numbers.sort_unstable();
+        fap_numbers.dedup();
+        let faps: Vec<String> = fap_numbers.iter().map(u8::to_string).collect();
         if !faps.is_empty() {
             d = d.with_note(format!(
                 "FAPs that move them cannot be modelled: {}",
@@ -495,11 +508,11 @@ impl Resolver<'_> {
                         format!("check the vertex of {c} and of the pupils, or set [frame]"),
                     ),
                 };
-                let at = self.file_start();
+                let at = self.model_site();
                 self.err(
                     Diagnostic::error(msg)
                         .with_code("semantics::no-frame")
-                        .with_label(at.file, at.span, "in this file")
+                        .with_label(at.file, at.span, "in this model")
                         .with_help(help),
                 );
                 return None;
@@ -523,7 +536,9 @@ impl Resolver<'_> {
                 ))
                 .with_code("semantics::pupil-derived")
                 .with_label(at.file, at.span, "in this model")
-                .with_help(format!("give {side} in [feature_points] for an exact frame")),
+                .with_help(format!(
+                    "give {side} in [feature_points] for an exact frame"
+                )),
             );
         }
         if derived.chin != FpId::new(2, 1) {
@@ -585,15 +600,15 @@ impl Resolver<'_> {
             let es0 = x0.get(&FapuKind::Es).copied();
             match measure(kind, fps, left, right, frame) {
                 Ok(v) => {
-                    if kind == FapuKind::Irisd {
-                        if let Some(es0) = es0
-                            && (v <= 0.0 || plausibility(kind, v, es0) != Plausibility::Plausible)
-                        {
-                            let est = estimate_irisd0(es0);
-                            self.warn_estimated_irisd(Some(v), est, es0);
-                            x0.insert(kind, est);
-                            continue;
-                        }
+                    // Closed or squinting eyes: estimate the iris from the eye separation.
+                    if kind == FapuKind::Irisd
+                        && let Some(es0) = es0
+                        && (v <= 0.0 || plausibility(kind, v, es0) != Plausibility::Plausible)
+                    {
+                        let est = estimate_irisd0(es0);
+                        self.warn_estimated_irisd(Some(v), est, es0);
+                        x0.insert(kind, est);
+                        continue;
                     }
                     if v <= 0.0 {
                         ok = false;
@@ -640,7 +655,7 @@ impl Resolver<'_> {
                     }
                     ok = false;
                     let ids: Vec<String> = missing.0.iter().map(FpId::to_string).collect();
-                    let at = self.file_start();
+                    let at = self.model_site();
                     self.err(
                         Diagnostic::error(format!(
                             "cannot measure {name}: feature point{} {} missing",
@@ -648,7 +663,7 @@ impl Resolver<'_> {
                             ids.join(", ")
                         ))
                         .with_code("semantics::fapu-missing-fp")
-                        .with_label(at.file, at.span, "in this file")
+                        .with_label(at.file, at.span, "in this model")
                         .with_note(
                             standard()
                                 .fapu_def(kind)
@@ -730,11 +745,13 @@ impl Resolver<'_> {
         let mut table = match FapImplTable::try_standard() {
             Ok(t) => t,
             Err(e) => {
-                let at = self.file_start();
+                let at = self.model_site();
                 self.err(
-                    Diagnostic::error(format!("the built-in FAP implementation table is invalid: {e}"))
-                        .with_code("semantics::fap-table")
-                        .with_label(at.file, at.span, "while reading this model"),
+                    Diagnostic::error(format!(
+                        "the built-in FAP implementation table is invalid: {e}"
+                    ))
+                    .with_code("semantics::fap-table")
+                    .with_label(at.file, at.span, "while reading this model"),
                 );
                 return None;
             }
@@ -742,6 +759,12 @@ impl Resolver<'_> {
         let mut ok = true;
         for o in &self.sem.faps {
             if let Err(msg) = apply_override(&mut table, o.fap, &o.value) {
+                // The table's messages may start with the FAP; the diagnostic says it already.
+                let msg = [format!("FAP {}: ", o.fap), format!("`faps.{}`: ", o.fap)]
+                    .iter()
+                    .fold(msg, |m, p| {
+                        m.strip_prefix(p.as_str()).map_or(m.clone(), str::to_string)
+                    });
                 ok = false;
                 // Point at the key the message names, if any.
                 let at = o

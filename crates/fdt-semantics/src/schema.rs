@@ -42,6 +42,8 @@ pub struct SemanticsFile {
     pub fapu: Vec<FapuOverride>,
     /// `[faps.N]`: overrides of the FAP implementation table, by FAP number, ascending.
     pub faps: Vec<FapOverride>,
+    /// Where each top-level key or table (`model`, `feature_points`, …) was written.
+    pub sections: Vec<(String, SrcSpan)>,
 }
 
 impl SemanticsFile {
@@ -53,6 +55,14 @@ impl SemanticsFile {
     /// Whether the file declares this feature point absent.
     pub fn absent(&self, id: FpId) -> Option<&AbsentFp> {
         self.absent.iter().find(|a| a.id == id)
+    }
+
+    /// Where a top-level key or table was written.
+    pub fn section(&self, name: &str) -> Option<SrcSpan> {
+        self.sections
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, at)| *at)
     }
 
     /// The binding of a feature point, if the file has one.

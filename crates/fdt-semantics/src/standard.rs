@@ -90,11 +90,20 @@ impl Direction {
     /// The word of the standard's table ("down", "left", "growing", …; "na" for none).
     pub fn word(&self) -> &'static str {
         match *self {
-            Direction::Along { axis: Axis::Y, sign } if sign > 0 => "up",
+            Direction::Along {
+                axis: Axis::Y,
+                sign,
+            } if sign > 0 => "up",
             Direction::Along { axis: Axis::Y, .. } => "down",
-            Direction::Along { axis: Axis::X, sign } if sign > 0 => "left",
+            Direction::Along {
+                axis: Axis::X,
+                sign,
+            } if sign > 0 => "left",
             Direction::Along { axis: Axis::X, .. } => "right",
-            Direction::Along { axis: Axis::Z, sign } if sign > 0 => "forward",
+            Direction::Along {
+                axis: Axis::Z,
+                sign,
+            } if sign > 0 => "forward",
             Direction::Along { axis: Axis::Z, .. } => "backward",
             Direction::Growing => "growing",
             Direction::ConcaveUpward => "concave upward",
@@ -452,11 +461,10 @@ fn parse_tables(
         };
         let direction = Direction::from_word(&f.direction)
             .ok_or_else(|| format!("{ctx}: unknown direction `{}`", f.direction))?;
-        let fps = f
-            .fp
-            .iter()
-            .map(|s| fp_id(s, &ctx))
-            .collect::<Result<Vec<_>, _>>()?;
+        let fps =
+            f.fp.iter()
+                .map(|s| fp_id(s, &ctx))
+                .collect::<Result<Vec<_>, _>>()?;
         fap_defs.push(FapDef {
             number: f.number,
             name: f.name,

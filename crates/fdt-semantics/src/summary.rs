@@ -278,7 +278,12 @@ impl fmt::Display for CheckSummary {
         )?;
         writeln!(f, "\nobjects:")?;
         let rw = self.objects.iter().map(|o| o.role.len()).max().unwrap_or(0);
-        let ow = self.objects.iter().map(|o| o.object.len()).max().unwrap_or(0);
+        let ow = self
+            .objects
+            .iter()
+            .map(|o| o.object.len())
+            .max()
+            .unwrap_or(0);
         for o in &self.objects {
             writeln!(
                 f,
@@ -332,7 +337,12 @@ impl fmt::Display for CheckSummary {
             )?;
         }
         writeln!(f, "  AU     = {} rad", self.au)?;
-        writeln!(f, "\nFAPs: {} of {} supported", self.supported_faps, self.faps.len())?;
+        writeln!(
+            f,
+            "\nFAPs: {} of {} supported",
+            self.supported_faps,
+            self.faps.len()
+        )?;
         let nw = self.faps.iter().map(|s| s.name.len()).max().unwrap_or(0);
         for s in &self.faps {
             writeln!(

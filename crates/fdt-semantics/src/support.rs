@@ -48,9 +48,9 @@ fn needed_fps(f: &FapDef) -> Vec<FpId> {
 }
 
 fn describe_fp(model: &FaceModel, id: FpId) -> String {
-    let what = standard()
-        .fp(id)
-        .map_or(String::new(), |d| format!(" ({})", d.description.to_lowercase()));
+    let what = standard().fp(id).map_or(String::new(), |d| {
+        format!(" ({})", d.description.to_lowercase())
+    });
     match model.absent_feature_points.get(&id) {
         Some(reason) => format!("FP {id}{what} is absent: {reason}"),
         None => format!("FP {id}{what} is not given"),
@@ -122,8 +122,14 @@ pub fn fap_support(model: &FaceModel) -> Vec<FapSupport> {
         .collect();
     let is_supported = |n: u8| low.iter().any(|s| s.number == n && s.supported);
     let mut out = Vec::new();
-    for (fap, what, defs) in [(1u8, "visemes", &std.visemes), (2, "expressions", &std.expressions)] {
-        let mut used: Vec<u8> = defs.iter().flat_map(|h| h.faps.iter().map(|&(n, _)| n)).collect();
+    for (fap, what, defs) in [
+        (1u8, "visemes", &std.visemes),
+        (2, "expressions", &std.expressions),
+    ] {
+        let mut used: Vec<u8> = defs
+            .iter()
+            .flat_map(|h| h.faps.iter().map(|&(n, _)| n))
+            .collect();
         used.sort_unstable();
         used.dedup();
         let ok = used.iter().filter(|&&n| is_supported(n)).count();

@@ -35,7 +35,9 @@ fn fap_and_feature_point_cross_references_agree() {
     let s = standard();
     for f in &s.faps {
         for fp in &f.fps {
-            let def = s.fp(*fp).unwrap_or_else(|| panic!("FAP {} names unknown {fp}", f.number));
+            let def = s
+                .fp(*fp)
+                .unwrap_or_else(|| panic!("FAP {} names unknown {fp}", f.number));
             assert!(
                 def.affected_by.contains(&f.number),
                 "{fp} does not list FAP {}",
@@ -52,7 +54,11 @@ fn fap_and_feature_point_cross_references_agree() {
     for d in &s.fapu {
         for fp in &d.fps {
             let def = s.fp(*fp).unwrap();
-            assert!(def.used_for_fapu.contains(&d.kind), "{fp} not marked for {}", d.name);
+            assert!(
+                def.used_for_fapu.contains(&d.kind),
+                "{fp} not marked for {}",
+                d.name
+            );
         }
     }
 }
@@ -86,10 +92,34 @@ fn fap_columns_match_notes() {
     assert_eq!(s.fap(53).unwrap().bifs_field, "stretch_l_cornerlip");
     // Directions.
     let dir = |n| s.fap(n).unwrap().direction;
-    assert_eq!(dir(3), Direction::Along { axis: Axis::Y, sign: -1 });
-    assert_eq!(dir(6), Direction::Along { axis: Axis::X, sign: 1 });
-    assert_eq!(dir(7), Direction::Along { axis: Axis::X, sign: -1 });
-    assert_eq!(dir(14), Direction::Along { axis: Axis::Z, sign: 1 });
+    assert_eq!(
+        dir(3),
+        Direction::Along {
+            axis: Axis::Y,
+            sign: -1
+        }
+    );
+    assert_eq!(
+        dir(6),
+        Direction::Along {
+            axis: Axis::X,
+            sign: 1
+        }
+    );
+    assert_eq!(
+        dir(7),
+        Direction::Along {
+            axis: Axis::X,
+            sign: -1
+        }
+    );
+    assert_eq!(
+        dir(14),
+        Direction::Along {
+            axis: Axis::Z,
+            sign: 1
+        }
+    );
     assert_eq!(dir(29), Direction::Growing);
     assert_eq!(dir(47), Direction::ConcaveUpward);
     assert_eq!(dir(1), Direction::None);
@@ -143,7 +173,11 @@ fn visemes_and_expressions_use_low_level_faps_within_range() {
     let sad = s.expression(2).unwrap();
     assert!(amp(sad, 31).unwrap() > 0 && amp(sad, 32).unwrap() > 0);
     // The open vowel opens the jaw the most.
-    let jaw_max = s.visemes.iter().max_by_key(|v| amp(v, 3).unwrap_or(0)).unwrap();
+    let jaw_max = s
+        .visemes
+        .iter()
+        .max_by_key(|v| amp(v, 3).unwrap_or(0))
+        .unwrap();
     assert_eq!(jaw_max.number, 10);
     // Bilabials close the lips: the lower lip goes up, the upper down.
     let pbm = s.viseme(1).unwrap();
@@ -155,8 +189,15 @@ fn fapu_definitions_are_consistent() {
     let s = standard();
     for d in &s.fapu {
         let (lo, hi) = d.plausible_ratio;
-        assert!(lo <= d.typical_ratio_to_es0 && d.typical_ratio_to_es0 <= hi, "{}", d.name);
+        assert!(
+            lo <= d.typical_ratio_to_es0 && d.typical_ratio_to_es0 <= hi,
+            "{}",
+            d.name
+        );
     }
     assert_eq!(s.fapu_def(FapuKind::Es).unwrap().axis, Axis::X);
-    assert_eq!(s.fapu_def(FapuKind::Mns).unwrap().fps, [FpId::new(9, 15), FpId::new(2, 2)]);
+    assert_eq!(
+        s.fapu_def(FapuKind::Mns).unwrap().fps,
+        [FpId::new(9, 15), FpId::new(2, 2)]
+    );
 }

@@ -35,38 +35,45 @@ impl PreparedMesh {
         let n = mesh.interval_count();
         let z = mesh.zero_index()?;
         let count = mesh.indices.len();
-        let mut segments = vec![[0.0f32; 6]; n * count];
         let anchors = (0..n)
             .map(|k| f64::from(mesh.borders[anchor_border(k, z)]))
             .collect();
-        // Offsets of one vertex at each border, accumulated in f64 outwards from the zero
-        // border (at_border[z] stays 0).
-        let mut at_border = vec![[0.0f64; 3]; n + 1];
-        for m in 0..count {
-            let d = &mesh.displacements[m * n..(m + 1) * n];
-            for i in z..n {
-                let w = f64::from(mesh.borders[i + 1]) - f64::from(mesh.borders[i]);
-                for c in 0..3 {
-                    at_border[i + 1][c] = at_border[i][c] + w * f64::from(d[i][c]);
-                }
-            }
-            for i in (0..z).rev() {
-                let w = f64::from(mesh.borders[i]) - f64::from(mesh.borders[i + 1]);
-                for c in 0..3 {
-                    at_border[i][c] = at_border[i + 1][c] + w * f64::from(d[i][c]);
-                }
-            }
-            for k in 0..n {
-                let base = at_border[anchor_border(k, z)];
-                segments[k * count + m] = [
+        // Interval by interval outwards from the zero border, carrying each vertex's offset at
+        // the current border (in f64) so every block of `segments` is written sequentially.
+        let mut segments = vec![[0.0f32; 6]; n * count];
+        let mut acc = vec![[0.0f64; 3]; count];
+        let mut fill = |k: usize, w: f64, acc: &mut [[f64; 3]]| {
+            let block = &mut segments[k * count..(k + 1) * count];
+            for (m, (seg, base)) in block.iter_mut().zip(acc.iter_mut()).enumerate() {
+                let d = mesh.displacements[m * n + k];
+                // The block stores the offset at the anchor, the border nearer to 0.
+                *seg = [
                     base[0] as f32,
                     base[1] as f32,
                     base[2] as f32,
-                    d[k][0],
-                    d[k][1],
-                    d[k][2],
+                    d[0],
+                    d[1],
+                    d[2],
                 ];
+                for c in 0..3 {
+                    base[c] += w * f64::from(d[c]);
+                }
             }
+        };
+        for k in z..n {
+            fill(
+                k,
+                f64::from(mesh.borders[k + 1]) - f64::from(mesh.borders[k]),
+                &mut acc,
+            );
+        }
+        acc.fill([0.0; 3]);
+        for k in (0..z).rev() {
+            fill(
+                k,
+                f64::from(mesh.borders[k]) - f64::from(mesh.borders[k + 1]),
+                &mut acc,
+            );
         }
         Some(PreparedMesh {
             fap_id,

@@ -63,6 +63,24 @@ impl FapValues {
         }
     }
 
+    /// Low-level values from an array in FAP order (`values[0]` is FAP 1), with NaN (or any
+    /// non-finite number) meaning "not set"; entries for FAPs 1 and 2 and beyond 68 are ignored.
+    ///
+    /// ```
+    /// let mut v = [f64::NAN; 68];
+    /// v[18] = 120.0; // FAP 19
+    /// let faps = fdt_table::FapValues::from_slice(&v);
+    /// assert_eq!(faps.get(19), Some(120.0));
+    /// assert_eq!(faps.get(20), None);
+    /// ```
+    pub fn from_slice(values: &[f64]) -> FapValues {
+        let mut faps = FapValues::new();
+        for (i, &v) in values.iter().enumerate().take(FAP_COUNT).skip(2) {
+            faps.set(i as u8 + 1, v);
+        }
+        faps
+    }
+
     /// Sets low-level FAP `fap_id` (3..=68; other numbers are ignored) to `value` FAP units.
     /// A non-finite value clears the FAP.
     pub fn set(&mut self, fap_id: u8, value: f64) -> &mut FapValues {

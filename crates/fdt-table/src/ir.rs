@@ -71,3 +71,18 @@ pub struct FaceDefTransform {
     /// `translationDef`: translation per FAP unit.
     pub translation: [f32; 3],
 }
+
+impl FaceDefTables {
+    /// The table of `(fap_id, high_level_select)`, if there is one (the first, if several).
+    pub fn get(&self, fap_id: u8, high_level_select: u8) -> Option<&FapTable> {
+        self.tables
+            .iter()
+            .find(|t| t.fap_id == fap_id && t.high_level_select == high_level_select)
+    }
+
+    /// Sorts the tables by `(fap_id, high_level_select)`, keeping the order of equal keys:
+    /// the canonical order the compiler emits and the evaluator composes rotations in.
+    pub fn sort(&mut self) {
+        self.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
+    }
+}

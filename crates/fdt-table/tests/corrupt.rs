@@ -82,6 +82,37 @@ fn wrong_major_version_is_refused_and_newer_minor_is_read() {
 }
 
 #[test]
+fn longer_records_and_meta_of_a_later_minor_version_are_read() {
+    let (_, hash, mut secs) = split(&sample_bytes());
+    for s in &mut secs {
+        let grow = match &s.kind {
+            b"TABL" | b"MESH" | b"XFRM" | b"NVTX" => true,
+            b"META" => {
+                s.data.extend_from_slice(&[9; 12]);
+                false
+            }
+            _ => false,
+        };
+        if grow {
+            // record_size += 8, with 8 unknown bytes after each record's known fields.
+            let count = u32::from_le_bytes(s.data[0..4].try_into().unwrap()) as usize;
+            let size = u32::from_le_bytes(s.data[4..8].try_into().unwrap()) as usize;
+            let mut d = s.data[..8].to_vec();
+            put_u32(&mut d, 4, size as u32 + 8);
+            for r in s.data[8..].chunks_exact(size).take(count) {
+                d.extend_from_slice(r);
+                d.extend_from_slice(&[0xee; 8]);
+            }
+            s.data = d;
+        }
+    }
+    let file = read_fdt(&assemble(1, &hash, &secs)).unwrap();
+    assert_eq!(file.tables, common::sample_tables());
+    assert_eq!(file.model_name, "sample-head");
+    assert_eq!(file.vertex_counts.len(), 2);
+}
+
+#[test]
 fn unknown_sections_are_skipped_unless_required() {
     let (minor, hash, mut secs) = split(&sample_bytes());
     secs.insert(
@@ -375,4 +406,50 @@ proptest! {
         let _ = read_fdt(&bytes);
         let _ = read_fdt_header(&bytes);
     }
+}
+
+/// The messages people see, one per kind of damage, reviewed as a snapshot.
+#[test]
+fn error_messages_snapshot() {
+    let bytes = sample_bytes();
+    let mut cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty file", vec![]),
+        ("a VRML file", b"#VRML V2.0 utf8\n".to_vec()),
+        ("cut inside the header", bytes[..40].to_vec()),
+        ("cut after the header", bytes[..500].to_vec()),
+        ("one byte too many", [bytes.as_slice(), &[0]].concat()),
+    ];
+    let mut flip = |name, at: usize| {
+        let mut b = bytes.clone();
+        b[at] ^= 0x10;
+        cases.push((name, b));
+    };
+    flip("bit flip in the header", 20);
+    flip("bit flip in the section table", 100);
+    flip("bit flip in the MESH section", 0x250);
+    let mut v2 = bytes.clone();
+    v2[8] = 2;
+    fix_header_crc(&mut v2);
+    cases.push(("major version 2", v2));
+    cases.push((
+        "absurd MESH count",
+        with_section(b"MESH", |d| put_u32(d, 0, u32::MAX)),
+    ));
+    cases.push((
+        "borders not increasing",
+        with_section(b"BRDR", |d| put_u32(d, 8, 600)),
+    ));
+    cases.push((
+        "NaN displacement",
+        with_section(b"DISP", |d| put_u32(d, 16, f32::NAN.to_bits())),
+    ));
+    cases.push((
+        "index beyond the vertex count",
+        with_section(b"NVTX", |d| put_u32(d, 12, 50)),
+    ));
+    let text: String = cases
+        .iter()
+        .map(|(name, b)| format!("{name}:\n  {}\n", read_fdt(b).unwrap_err()))
+        .collect();
+    insta::assert_snapshot!(text);
 }

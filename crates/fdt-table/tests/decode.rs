@@ -113,6 +113,11 @@ fn interval_lookup_clamps_and_picks_the_right_interval() {
     assert_eq!(interval_of(&b, 1000.0), 2);
     assert_eq!(interval_of(&b, 1e9), 2);
     assert_eq!(interval_of(&[0, 7], -3.0), 0);
+    // Degenerate inputs do not panic.
+    assert_eq!(interval_of(&[0], 5.0), 0);
+    assert_eq!(interval_of(&[], 5.0), 0);
+    assert_eq!(vertex_offset(&[0], 0, &[], 5.0), [0.0; 3]);
+    assert_eq!(vertex_offset(&[-1, 0, 1], 1, &[[1.0; 3]], 5.0), [0.0; 3]);
 }
 
 #[test]
@@ -345,4 +350,27 @@ proptest! {
             prop_assert!(close(*g, *w), "{g:?} vs {w:?}");
         }
     }
+}
+
+#[test]
+fn table_lookup_and_canonical_order() {
+    let mut t = FaceDefTables {
+        tables: vec![
+            table(5, vec![]),
+            table(4, vec![worked_example()]),
+            table(3, vec![]),
+        ],
+    };
+    t.sort();
+    let ids: Vec<u8> = t.tables.iter().map(|t| t.fap_id).collect();
+    assert_eq!(ids, [3, 4, 5]);
+    assert_eq!(t.get(4, 1).map(|t| t.meshes.len()), Some(1));
+    assert!(t.get(4, 2).is_none());
+}
+
+#[test]
+fn the_evaluator_can_be_shared_between_threads() {
+    fn shared<T: Send + Sync>() {}
+    shared::<Evaluator>();
+    shared::<FapValues>();
 }

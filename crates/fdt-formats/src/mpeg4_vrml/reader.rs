@@ -64,6 +64,10 @@ pub fn read_document(
     _sources: &SourceMap,
 ) -> Result<Mpeg4Document, Diagnostics> {
     let (mut doc, mut diags) = fdt_scene::vrml::parse(text, file);
+    if !text.starts_with("#VRML") {
+        // BIFS-text (.bt) has no header line; the VRML parser's warning does not apply.
+        diags.0.retain(|d| d.code.as_deref() != Some("vrml::header"));
+    }
     if diags.has_errors() {
         return Err(diags);
     }
@@ -118,7 +122,7 @@ pub fn read_document(
         id: face_id,
         use_span: None,
     }];
-    let (scene, d) = fdt_scene::vrml::to_scene(&doc, text);
+    let (mut scene, d) = fdt_scene::vrml::to_scene(&doc, text);
     diags.extend(d);
     if diags.has_errors() {
         return Err(diags);
@@ -128,7 +132,7 @@ pub fn read_document(
     for p in pending {
         match p {
             Pending::Mesh { table, item, node, span } => {
-                match mesh_target(&doc, &scene, node, &mesh_map) {
+                match mesh_target(&doc, &mut scene, node, &mesh_map) {
                     Ok(t) => tables[table].meshes[item].target = t,
                     Err(msg) => diags.push(
                         Diagnostic::error(msg)
@@ -139,7 +143,7 @@ pub fn read_document(
                 }
             }
             Pending::Transform { table, item, node, span } => {
-                match transform_target(&doc, &scene, node, &transform_map) {
+                match transform_target(&doc, &mut scene, node, &transform_map) {
                     Ok(t) => tables[table].transforms[item].target = t,
                     Err(msg) => diags.push(
                         Diagnostic::error(msg)
@@ -215,24 +219,15 @@ fn scene_node_of(doc: &Document, scene: &Scene, node: ast::NodeId) -> Option<fdt
         .map(|i| fdt_scene::NodeId(i as u32))
 }
 
-fn mesh_target(
-    doc: &Document,
-    scene: &Scene,
-    node: ast::NodeId,
-    map: &BTreeMap<String, String>,
-) -> Result<String, String> {
+/// The mesh a FaceDefMesh's node holds, in the re-read scene.
+fn mesh_of(doc: &Document, scene: &Scene, node: ast::NodeId) -> Result<fdt_scene::MeshId, String> {
     let ast_node = doc.node(node);
-    if let Some(def) = &ast_node.def_name
-        && let Some(t) = map.get(def)
-    {
-        return Ok(t.clone());
-    }
     match ast_node.type_name.as_str() {
         "Shape" => {
             let sn = scene_node_of(doc, scene, node)
                 .ok_or("the USEd Shape is not part of the Face's faceSceneGraph")?;
             match &scene.node(sn).kind {
-                NodeKind::Shape { mesh: Some(m), .. } => Ok(scene.mesh_label(*m)),
+                NodeKind::Shape { mesh: Some(m), .. } => Ok(*m),
                 _ => Err("the USEd Shape has no IndexedFaceSet".to_string()),
             }
         }
@@ -241,7 +236,7 @@ fn mesh_target(
             .meshes
             .iter()
             .position(|m| m.span.is_some_and(|s| s.span == ast_node.span))
-            .map(|i| scene.mesh_label(fdt_scene::MeshId(i as u32)))
+            .map(|i| fdt_scene::MeshId(i as u32))
             .ok_or_else(|| "the USEd IndexedFaceSet is not part of the Face's faceSceneGraph".to_string()),
         other => Err(format!(
             "a FaceDefMesh must USE the Shape holding the deformed IndexedFaceSet, not a `{other}`"
@@ -249,9 +244,28 @@ fn mesh_target(
     }
 }
 
+/// The target of a FaceDefMesh. A mapped target (a name that was not a valid identifier, or
+/// an unnamed mesh) also becomes the mesh's name, so the tables and the scene agree.
+fn mesh_target(
+    doc: &Document,
+    scene: &mut Scene,
+    node: ast::NodeId,
+    map: &BTreeMap<String, String>,
+) -> Result<String, String> {
+    let mesh = mesh_of(doc, scene, node)?;
+    if let Some(def) = &doc.node(node).def_name
+        && let Some(t) = map.get(def)
+    {
+        scene.meshes[mesh.0 as usize].name = Some(t.clone());
+        return Ok(t.clone());
+    }
+    Ok(scene.mesh_label(mesh))
+}
+
+/// The target of a FaceDefTransform; a mapped target also becomes the Transform's name.
 fn transform_target(
     doc: &Document,
-    scene: &Scene,
+    scene: &mut Scene,
     node: ast::NodeId,
     map: &BTreeMap<String, String>,
 ) -> Result<String, String> {
@@ -266,10 +280,15 @@ fn transform_target(
         .def_name
         .as_ref()
         .ok_or("the FaceDefTransform's Transform has no DEF name")?;
-    if scene_node_of(doc, scene, node).is_none() {
-        return Err("the USEd Transform is not part of the Face's faceSceneGraph".to_string());
+    let sn = scene_node_of(doc, scene, node)
+        .ok_or("the USEd Transform is not part of the Face's faceSceneGraph")?;
+    match map.get(def) {
+        Some(t) => {
+            scene.nodes[sn.0 as usize].name = Some(t.clone());
+            Ok(t.clone())
+        }
+        None => Ok(def.clone()),
     }
-    Ok(map.get(def).cloned().unwrap_or_else(|| def.clone()))
 }
 
 struct TableReader<'d> {
@@ -415,8 +434,12 @@ impl TableReader<'_> {
             self.error(
                 span,
                 format!(
-                    "{} numbers in `displacements`; {} intervals × {} vertices need {} vectors",
-                    flat.len(),
+                    "{} in `displacements`; {} intervals × {} vertices need {} vectors",
+                    if flat.len() % 3 == 0 {
+                        format!("{} vectors", flat.len() / 3)
+                    } else {
+                        format!("{} numbers (not a multiple of 3)", flat.len())
+                    },
                     intervals,
                     indices.len(),
                     intervals * indices.len()

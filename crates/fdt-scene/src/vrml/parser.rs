@@ -100,13 +100,16 @@ fn is_keyword(s: &str) -> bool {
     )
 }
 
-/// The candidate closest to `word`, if it is close enough to be a likely typo.
+/// The candidate closest to `word`, if it is close enough to be a likely typo (edit distance
+/// at most a third of the word's length, as rustc suggests names; case differences are free).
 pub(super) fn nearest<'c>(word: &str, candidates: impl Iterator<Item = &'c str>) -> Option<&'c str> {
-    let mut best: Option<(f64, &str)> = None;
+    let w = word.to_ascii_lowercase();
+    let limit = (word.chars().count() / 3).max(1);
+    let mut best: Option<(usize, &str)> = None;
     for c in candidates {
-        let score = strsim::jaro_winkler(&word.to_ascii_lowercase(), &c.to_ascii_lowercase());
-        if score >= 0.8 && best.is_none_or(|(s, _)| score > s) {
-            best = Some((score, c));
+        let d = strsim::levenshtein(&w, &c.to_ascii_lowercase());
+        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
         }
     }
     best.map(|(_, c)| c)
@@ -344,7 +347,37 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// After a broken ROUTE: skips what is left of it (names, dots and `TO`), stopping at a
+    /// node (a name followed by `{`) or a keyword that starts a statement.
+    fn skip_route_rest(&mut self) {
+        for _ in 0..7 {
+            let t = self.lx.peek();
+            match t.kind {
+                TokKind::Dot => {}
+                TokKind::Ident => {
+                    let s = self.lx.text(t);
+                    let mut la = self.lx;
+                    la.next_token();
+                    if matches!(s, "DEF" | "USE" | "PROTO" | "EXTERNPROTO" | "ROUTE")
+                        || la.peek().kind == TokKind::LBrace
+                    {
+                        return;
+                    }
+                }
+                _ => return,
+            }
+            self.lx.next_token();
+        }
+    }
+
     fn route(&mut self, kw: Token) {
+        if !self.route_inner(kw) {
+            self.skip_route_rest();
+        }
+    }
+
+    /// Parses the rest of a ROUTE; false after an error.
+    fn route_inner(&mut self, kw: Token) -> bool {
         let mut parts: Vec<(String, Span)> = Vec::with_capacity(4);
         for i in 0..4 {
             if i == 2 {
@@ -353,21 +386,21 @@ impl<'a> Parser<'a> {
                     self.lx.next_token();
                 } else {
                     self.unexpected(t, "`TO`", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
-                    return;
+                    return false;
                 }
             }
             if i % 2 == 1 {
                 let t = self.lx.peek();
                 if t.kind != TokKind::Dot {
                     self.unexpected(t, "`.`", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
-                    return;
+                    return false;
                 }
                 self.lx.next_token();
             }
             let t = self.lx.peek();
             if t.kind != TokKind::Ident {
                 self.unexpected(t, "a name", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
-                return;
+                return false;
             }
             self.lx.next_token();
             parts.push((self.lx.text(t).to_string(), self.tspan(t)));
@@ -398,6 +431,7 @@ impl<'a> Parser<'a> {
             to_field: d,
             span,
         });
+        true
     }
 
     // ----- nodes ----------------------------------------------------------------------------
@@ -426,7 +460,26 @@ impl<'a> Parser<'a> {
         }
     }
 
+    /// The declaration of `name` in a node type, including the events an exposedField implies
+    /// (`set_x` and `x_changed` for exposedField `x`).
     fn spec_decl(&self, spec: Spec, name: &str) -> Option<(Access, FieldType)> {
+        if let Some(d) = self.spec_decl_direct(spec, name) {
+            return Some(d);
+        }
+        let implied = |base: &str, access: Access| match self.spec_decl_direct(spec, base) {
+            Some((Access::ExposedField, ty)) => Some((access, ty)),
+            _ => None,
+        };
+        if let Some(base) = name.strip_prefix("set_")
+            && let Some(d) = implied(base, Access::EventIn)
+        {
+            return Some(d);
+        }
+        name.strip_suffix("_changed")
+            .and_then(|base| implied(base, Access::EventOut))
+    }
+
+    fn spec_decl_direct(&self, spec: Spec, name: &str) -> Option<(Access, FieldType)> {
         match spec {
             Spec::Builtin(s) => s.decl(name).map(|d| (d.access, d.ty)),
             Spec::Proto(p) => self
@@ -1511,7 +1564,7 @@ impl<'a> Parser<'a> {
         let t = self.lx.peek();
         match t.kind {
             TokKind::LBracket => {
-                self.lx.next_token();
+                let lb = self.lx.next_token();
                 let mut atoms = Vec::new();
                 let mut nodes = Vec::new();
                 loop {
@@ -1525,7 +1578,7 @@ impl<'a> Parser<'a> {
                             let d = Diagnostic::error("unclosed `[`")
                                 .with_code("vrml::unclosed")
                                 .with_label(self.file, self.tspan(t), format!("found {} before `]`", self.describe(t)))
-                                .with_label(self.file, Span::new(t.start, t.start), "")
+                                .with_label(self.file, self.tspan(lb), "this `[` is never closed")
                                 .with_help("add the missing `]`");
                             self.error(d);
                             break;

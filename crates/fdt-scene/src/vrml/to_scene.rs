@@ -317,6 +317,18 @@ impl Builder<'_, '_> {
                     None
                 }
                 t => {
+                    if let Some(p) = ctx.doc.proto_of(node)
+                        && p.external
+                    {
+                        self.diags.push(
+                            Diagnostic::warning(format!(
+                                "EXTERNPROTO `{t}` is not resolved; its instance adds no geometry"
+                            ))
+                            .with_code("vrml::externproto")
+                            .with_label(ctx.doc.file, node.type_span, "kept as an unmodelled node")
+                            .with_help("declare it with PROTO in this file to expand it"),
+                        );
+                    }
                     let id = self.add_node(mk(NodeKind::Other {
                         type_name: t.to_string(),
                     }));
@@ -515,8 +527,11 @@ impl Builder<'_, '_> {
         let mut bad = 0usize;
         for (k, &i) in idx.iter().enumerate() {
             if i == -1 {
-                polys.push(&cur);
-                cur.clear();
+                // Repeated -1 would make empty polygons; they are dropped.
+                if !cur.is_empty() {
+                    polys.push(&cur);
+                    cur.clear();
+                }
                 continue;
             }
             if i < 0 || i as usize >= n {
@@ -583,6 +598,17 @@ impl Builder<'_, '_> {
             }
         };
         let polygons = self.polygons(ctx, ifs, "coordIndex", positions.len(), "points");
+        let small = polygons.iter().filter(|p| p.len() < 3).count();
+        if small > 0
+            && let Some(f) = ifs.field("coordIndex")
+        {
+            self.diags.push(
+                Diagnostic::warning(format!("{small} polygon(s) with fewer than 3 vertices"))
+                    .with_code("vrml::degenerate-polygon")
+                    .with_label(d.file, f.value_span, "in this coordIndex")
+                    .with_note("they are kept as written but give no triangles"),
+            );
+        }
         let tex_coords: Vec<DVec2> = sub("texCoord", "TextureCoordinate")
             .and_then(|(n, _)| d.field(n, "point").and_then(FieldValue::as_vec2s).map(<[DVec2]>::to_vec))
             .unwrap_or_default();

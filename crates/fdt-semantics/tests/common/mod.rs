@@ -39,7 +39,11 @@ pub fn fp_position(id: FpId) -> DVec3 {
             // Deterministic filler: spread over the front of a sphere of radius 9.
             let a = f64::from(g) * 0.7 + f64::from(i) * 0.23;
             let b = f64::from(i) * 0.31 - 1.0;
-            p(9.0 * a.sin() * b.cos(), 9.0 * b.sin(), 9.0 * a.cos().abs() * b.cos())
+            p(
+                9.0 * a.sin() * b.cos(),
+                9.0 * b.sin(),
+                9.0 * a.cos().abs() * b.cos(),
+            )
         }
     }
 }
@@ -56,7 +60,9 @@ fn shape(scene: &mut Scene, name: &str, parent: Option<NodeId>, positions: Vec<D
     let node = NodeId(scene.nodes.len() as u32);
     let mesh = MeshId(scene.meshes.len() as u32);
     let n = positions.len() as u32;
-    let triangles: Vec<[u32; 3]> = (0..n.saturating_sub(2)).map(|i| [0, i + 1, i + 2]).collect();
+    let triangles: Vec<[u32; 3]> = (0..n.saturating_sub(2))
+        .map(|i| [0, i + 1, i + 2])
+        .collect();
     scene.meshes.push(Mesh {
         name: Some(format!("{name}Mesh")),
         node: Some(node),
@@ -133,8 +139,18 @@ pub fn head_with(transform: TransformFields, edit: impl Fn(FpId, DVec3) -> DVec3
     // A few plain skin vertices that are no feature point.
     skin.extend((0..10).map(|i| DVec3::new(f64::from(i) - 5.0, 6.0, 1.0)));
     shape(&mut scene, "face", Some(NodeId(0)), skin);
-    shape(&mut scene, "LeftEye", Some(NodeId(0)), sphere(DVec3::new(3.15, 0.0, 0.8), 1.2));
-    shape(&mut scene, "RightEye", Some(NodeId(0)), sphere(DVec3::new(-3.15, 0.0, 0.8), 1.2));
+    shape(
+        &mut scene,
+        "LeftEye",
+        Some(NodeId(0)),
+        sphere(DVec3::new(3.15, 0.0, 0.8), 1.2),
+    );
+    shape(
+        &mut scene,
+        "RightEye",
+        Some(NodeId(0)),
+        sphere(DVec3::new(-3.15, 0.0, 0.8), 1.2),
+    );
     shape(&mut scene, "Tongue", Some(NodeId(0)), on("Tongue"));
     let teeth = NodeId(scene.nodes.len() as u32);
     scene.nodes.push(Node {
@@ -146,8 +162,18 @@ pub fn head_with(transform: TransformFields, edit: impl Fn(FpId, DVec3) -> DVec3
         span: None,
     });
     scene.nodes[0].children.push(teeth);
-    shape(&mut scene, "UpperTeeth", Some(teeth), sphere(DVec3::new(0.0, -5.8, 2.2), 1.5));
-    shape(&mut scene, "LowerTeeth", Some(teeth), sphere(DVec3::new(0.0, -7.0, 2.2), 1.5));
+    shape(
+        &mut scene,
+        "UpperTeeth",
+        Some(teeth),
+        sphere(DVec3::new(0.0, -5.8, 2.2), 1.5),
+    );
+    shape(
+        &mut scene,
+        "LowerTeeth",
+        Some(teeth),
+        sphere(DVec3::new(0.0, -7.0, 2.2), 1.5),
+    );
     scene
 }
 
@@ -179,7 +205,11 @@ pub fn semantics_text(skip: &[&str], extra: &str) -> String {
         }
         if *id == FpId::new(7, 1) {
             let p = fp_position(*id);
-            let _ = writeln!(s, "\"7.1\" = {{ point = [{:?}, {:?}, {:?}] }}", p.x, p.y, p.z);
+            let _ = writeln!(
+                s,
+                "\"7.1\" = {{ point = [{:?}, {:?}, {:?}] }}",
+                p.x, p.y, p.z
+            );
             continue;
         }
         let _ = writeln!(

@@ -8,7 +8,9 @@ use crate::validate::TableError;
 pub enum FdtError {
     /// The file does not start with the `.fdt` magic.
     #[error(
-        "not an .fdt file: it starts with {found:02x?}, an .fdt file starts with 89 46 44 54 0d 0a 1a 0a"
+        "not an .fdt file: it starts with {} ({:?}), an .fdt file starts with 89 46 44 54 0d 0a 1a 0a",
+        hex(found),
+        String::from_utf8_lossy(found)
     )]
     BadMagic {
         /// The first bytes found (up to 8).
@@ -60,6 +62,12 @@ pub enum FdtError {
     /// The writer's input is not representable (too many items, bad meta).
     #[error("cannot write .fdt: {0}")]
     Unwritable(String),
+}
+
+/// Bytes as `89 46 44 …`.
+fn hex(bytes: &[u8]) -> String {
+    let parts: Vec<String> = bytes.iter().map(|b| format!("{b:02x}")).collect();
+    parts.join(" ")
 }
 
 impl FdtError {

@@ -90,8 +90,9 @@ pub fn read_fdt(bytes: &[u8]) -> Result<FdtFile, FdtError> {
         return Err(FdtError::corrupt(
             header.file_size,
             format!(
-                "{} bytes follow the end of the file that the header states ({} bytes)",
+                "{} byte{} follow the end of the file that the header states ({} bytes)",
                 len - header.file_size,
+                if len - header.file_size == 1 { "" } else { "s" },
                 header.file_size
             ),
         ));
