@@ -6,6 +6,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod play;
+mod render_cmd;
+
 /// Compile MPEG-4 FaceDefTables for a face mesh.
 ///
 /// Reads a face model (VRML97 .wrl/.wrl.gz/.wrz, OBJ, glTF .gltf/.glb) and its semantics.toml,
@@ -30,6 +33,10 @@ enum Command {
     Check(CheckArgs),
     /// Summarise an output file (.fdt, .wrl, .bt, .json, .glb, .gltf).
     Inspect(InspectArgs),
+    /// Play a .fap stream on a model: animated glTF (.glb/.gltf) or a directory of OBJ frames.
+    Play(play::PlayArgs),
+    /// Draw the neutral face, the six expressions and the 14 visemes as PNG, with a montage.
+    Render(render_cmd::RenderArgs),
 }
 
 #[derive(Args, Debug)]
@@ -82,6 +89,8 @@ fn main() -> ExitCode {
     let code = match cli.command {
         Some(Command::Check(a)) => check(&a),
         Some(Command::Inspect(a)) => inspect(&a),
+        Some(Command::Play(a)) => play::run(&a),
+        Some(Command::Render(a)) => render_cmd::run(&a),
         None => build(&cli.build),
     };
     ExitCode::from(code as u8)

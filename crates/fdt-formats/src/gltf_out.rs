@@ -24,8 +24,13 @@
 //!   FAPs the selected viseme or expression follows the name (`fap1.viseme3[0,63]`).
 //!   [`interval_weights`] gives the target weights that reproduce a FAP value.
 //!
+//! - With [`write_glb_model`], the pivots the modelers add ([`AddedPivot`]) become a named node
+//!   at the pivot (translation `C`) holding a `"{name}.center"` node (translation `−C`) that
+//!   holds the wrapped nodes.
+//!
 //! Texture images are not written (the IR keeps only their URLs); the texture coordinates are.
 
+use crate::model::{AddedPivot, OutputModel};
 use base64_engine::encode as base64;
 use fdt_scene::{Mesh, MeshId, NodeId, NodeKind, Scene, TransformFields};
 use fdt_table::{FaceDefMesh, FaceDefTables};
@@ -182,6 +187,8 @@ pub fn target_name(fap: u8, high_level_select: u8, lo: i32, hi: i32) -> String {
 /// assert_eq!(interval_weights(&b, 600.0), vec![0.0, 1.0, 0.2]);
 /// assert_eq!(interval_weights(&b, -250.0), vec![-0.25, 0.0, 0.0]);
 /// assert_eq!(interval_weights(&b, 1500.0), vec![0.0, 1.0, 2.0]);
+/// // A unidirectional table extrapolates its first interval below 0.
+/// assert_eq!(interval_weights(&[0, 500, 1080], -300.0), vec![-0.6, 0.0]);
 /// ```
 pub fn interval_weights(borders: &[i32], f: f64) -> Vec<f64> {
     let n = borders.len().saturating_sub(1);
@@ -192,16 +199,17 @@ pub fn interval_weights(borders: &[i32], f: f64) -> Vec<f64> {
         if width <= 0.0 {
             continue;
         }
-        let first = k == 0;
-        let last = k + 1 == n;
-        *wk = if lo >= 0.0 && f > lo {
+        let (first, last) = (k == 0, k + 1 == n);
+        // The covered fraction, measured from the border nearer to 0; the outer intervals
+        // are not clamped on their outer side (extrapolation).
+        *wk = if lo >= 0.0 {
             let c = (f - lo) / width;
+            let c = if first { c } else { c.max(0.0) };
             if last { c } else { c.min(1.0) }
-        } else if hi <= 0.0 && f < hi {
-            let c = (hi - f) / width;
-            -(if first { c } else { c.min(1.0) })
         } else {
-            0.0
+            let c = (f - hi) / width;
+            let c = if first { c } else { c.max(-1.0) };
+            if last { c } else { c.min(0.0) }
         };
     }
     w
@@ -215,13 +223,35 @@ pub fn interval_weights(borders: &[i32], f: f64) -> Vec<f64> {
 /// assert_eq!(&glb[..4], b"glTF");
 /// ```
 pub fn write_glb(scene: &Scene, tables: &FaceDefTables) -> Result<Vec<u8>, GltfError> {
-    let (root, bin) = build(scene, tables, false)?;
+    glb(build(scene, tables, &[], false)?)
+}
+
+/// Like [`write_glb`], for a compiled model: also inserts the model's added pivots
+/// ([`OutputModel::pivots`]) as named nodes, so FaceDefTransforms that target them have a node.
+///
+/// ```
+/// let scene = fdt_scene::Scene::default();
+/// let tables = fdt_table::FaceDefTables::default();
+/// let model = fdt_formats::OutputModel::new("head", &scene, &tables);
+/// assert_eq!(&fdt_formats::gltf_out::write_glb_model(&model).unwrap()[..4], b"glTF");
+/// ```
+pub fn write_glb_model(model: &OutputModel) -> Result<Vec<u8>, GltfError> {
+    glb(build(model.scene, model.tables, &model.pivots, false)?)
+}
+
+/// Like [`write_gltf_json`], for a compiled model with its added pivots.
+pub fn write_gltf_json_model(model: &OutputModel) -> Result<String, GltfError> {
+    gltf_text(build(model.scene, model.tables, &model.pivots, true)?)
+}
+
+/// The GLB container: header, JSON chunk, BIN chunk.
+fn glb((root, bin): (Root, Vec<u8>)) -> Result<Vec<u8>, GltfError> {
     let mut js = json::serialize::to_vec(&root).map_err(|e| GltfError::Json(e.to_string()))?;
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut bin = bin;
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
@@ -250,7 +280,10 @@ pub fn write_glb(scene: &Scene, tables: &FaceDefTables) -> Result<Vec<u8>, GltfE
 /// assert!(text.contains("\"version\": \"2.0\""));
 /// ```
 pub fn write_gltf_json(scene: &Scene, tables: &FaceDefTables) -> Result<String, GltfError> {
-    let (root, _) = build(scene, tables, true)?;
+    gltf_text(build(scene, tables, &[], true)?)
+}
+
+fn gltf_text((root, _): (Root, Vec<u8>)) -> Result<String, GltfError> {
     let mut s =
         json::serialize::to_string_pretty(&root).map_err(|e| GltfError::Json(e.to_string()))?;
     s.push('\n');
@@ -259,7 +292,12 @@ pub fn write_gltf_json(scene: &Scene, tables: &FaceDefTables) -> Result<String, 
 
 /// The glTF document and its binary buffer; with `embed`, the buffer is also written into
 /// the document as a `data:` URI.
-fn build(scene: &Scene, tables: &FaceDefTables, embed: bool) -> Result<(Root, Vec<u8>), GltfError> {
+fn build(
+    scene: &Scene,
+    tables: &FaceDefTables,
+    pivots: &[AddedPivot],
+    embed: bool,
+) -> Result<(Root, Vec<u8>), GltfError> {
     let targets = morph_tables(scene, tables)?;
     let mut w = Writer {
         root: Root {
@@ -276,18 +314,20 @@ fn build(scene: &Scene, tables: &FaceDefTables, embed: bool) -> Result<(Root, Ve
         bin: Vec::new(),
         materials: BTreeMap::new(),
         meshes: Vec::new(),
+        pivots: pivots.to_vec(),
+        pivot_done: vec![false; pivots.len()],
     };
     for (i, mesh) in scene.meshes.iter().enumerate() {
         let id = MeshId(i as u32);
-        let idx = w.mesh(scene, id, mesh, targets.get(&id).map_or(&[][..], Vec::as_slice))?;
+        let idx = w.mesh(
+            scene,
+            id,
+            mesh,
+            targets.get(&id).map_or(&[][..], Vec::as_slice),
+        )?;
         w.meshes.push(idx);
     }
-    let mut roots = Vec::new();
-    for &r in &scene.roots {
-        if let Some(n) = w.node(scene, r, 0) {
-            roots.push(n);
-        }
-    }
+    let roots = w.nodes(scene, &scene.roots, 0);
     let scene_idx = w.root.push(json::Scene {
         extensions: None,
         extras: None,
@@ -353,7 +393,12 @@ fn morph_tables(
                     })
                     .collect();
                 list.push(Target {
-                    name: target_name(t.fap_id, t.high_level_select, fm.borders[k], fm.borders[k + 1]),
+                    name: target_name(
+                        t.fap_id,
+                        t.high_level_select,
+                        fm.borders[k],
+                        fm.borders[k + 1],
+                    ),
                     offsets,
                 });
             }
@@ -403,6 +448,10 @@ struct Writer {
     materials: BTreeMap<u32, Index<json::Material>>,
     /// IR mesh index → glTF mesh.
     meshes: Vec<Index<json::Mesh>>,
+    /// Transforms to insert around some nodes.
+    pivots: Vec<AddedPivot>,
+    /// Whether each pivot was written (at its first wrapped node).
+    pivot_done: Vec<bool>,
 }
 
 /// Deeper than this is a `USE` cycle or an input built to exhaust the stack.
@@ -449,8 +498,12 @@ fn set_trs(n: &mut json::Node, t: DVec3, r: DQuat, s: DVec3) {
 
 impl Writer {
     /// Appends bytes as a buffer view (4-byte aligned).
-    fn view(&mut self, bytes: &[u8], target: Option<json::buffer::Target>) -> Index<json::buffer::View> {
-        while self.bin.len() % 4 != 0 {
+    fn view(
+        &mut self,
+        bytes: &[u8],
+        target: Option<json::buffer::Target>,
+    ) -> Index<json::buffer::View> {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -495,8 +548,17 @@ impl Writer {
         })
     }
 
-    fn vec3_accessor(&mut self, data: &[[f32; 3]], target: bool, bounds: bool) -> Index<json::Accessor> {
-        let bytes: Vec<u8> = data.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    fn vec3_accessor(
+        &mut self,
+        data: &[[f32; 3]],
+        target: bool,
+        bounds: bool,
+    ) -> Index<json::Accessor> {
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|x| x.to_le_bytes())
+            .collect();
         let view = self.view(&bytes, target.then_some(json::buffer::Target::ArrayBuffer));
         let mm = bounds.then(|| min_max(data.iter().copied()));
         self.accessor(
@@ -692,6 +754,38 @@ impl Writer {
         acc
     }
 
+    /// Writes sibling nodes; nodes an added pivot wraps go into the pivot, written where the
+    /// first of them stands: `pivot (translation C) → "{pivot}.center" (−C) → wrapped nodes`.
+    fn nodes(&mut self, scene: &Scene, ids: &[NodeId], depth: usize) -> Vec<Index<json::Node>> {
+        let mut out = Vec::new();
+        for &id in ids {
+            let Some(pi) = self.pivots.iter().position(|p| p.wraps.contains(&id)) else {
+                out.extend(self.node(scene, id, depth));
+                continue;
+            };
+            if self.pivot_done[pi] {
+                continue;
+            }
+            self.pivot_done[pi] = true;
+            let p = self.pivots[pi].clone();
+            let inner: Vec<_> = p
+                .wraps
+                .iter()
+                .filter_map(|&c| self.node(scene, c, depth + 1))
+                .collect();
+            let c = DVec3::from_array(p.center);
+            let mut back = empty_node(Some(format!("{}.center", p.name)));
+            set_trs(&mut back, -c, DQuat::IDENTITY, DVec3::ONE);
+            back.children = (!inner.is_empty()).then_some(inner);
+            let back = self.root.push(back);
+            let mut pivot = empty_node(Some(p.name.clone()));
+            set_trs(&mut pivot, c, DQuat::IDENTITY, DVec3::ONE);
+            pivot.children = Some(vec![back]);
+            out.push(self.root.push(pivot));
+        }
+        out
+    }
+
     /// Writes a scene node (and its subtree); `None` for nodes glTF has nothing for.
     fn node(&mut self, scene: &Scene, id: NodeId, depth: usize) -> Option<Index<json::Node>> {
         if depth > MAX_DEPTH {
@@ -700,17 +794,16 @@ impl Writer {
         let n = scene.nodes.get(id.0 as usize)?;
         // A USE is written as a copy of what it uses (a glTF node has one parent).
         let (kind, children) = match n.use_of.and_then(|u| scene.nodes.get(u.0 as usize)) {
-            Some(orig) if orig.use_of.is_none() || depth < MAX_DEPTH => (&orig.kind, &orig.children),
+            Some(orig) if orig.use_of.is_none() || depth < MAX_DEPTH => {
+                (&orig.kind, &orig.children)
+            }
             _ => (&n.kind, &n.children),
         };
-        let name = n
-            .name
-            .clone()
-            .or_else(|| n.use_of.and_then(|u| scene.nodes.get(u.0 as usize)?.name.clone()));
-        let child_ids: Vec<Index<json::Node>> = children
-            .iter()
-            .filter_map(|&c| self.node(scene, c, depth + 1))
-            .collect();
+        let name = n.name.clone().or_else(|| {
+            n.use_of
+                .and_then(|u| scene.nodes.get(u.0 as usize)?.name.clone())
+        });
+        let child_ids = self.nodes(scene, children, depth + 1);
         match kind {
             NodeKind::Group(_) => {
                 let mut g = empty_node(name);
@@ -785,7 +878,10 @@ impl Writer {
 fn floats(v: &[f32]) -> json::Value {
     json::Value::Array(
         v.iter()
-            .map(|&x| serde_json::Number::from_f64(f64::from(x)).map_or(json::Value::Null, json::Value::Number))
+            .map(|&x| {
+                serde_json::Number::from_f64(f64::from(x))
+                    .map_or(json::Value::Null, json::Value::Number)
+            })
             .collect(),
     )
 }
@@ -821,11 +917,12 @@ type CornerKey = (u32, Option<u32>, Option<u32>);
 fn expand(mesh: &Mesh) -> Expanded {
     let np = mesh.positions.len();
     // Triangles whose corners exist; the front ends' triangulation, else our own.
-    let (tris, owner) = if mesh.triangles.len() == mesh.triangle_polygon.len() && !mesh.triangles.is_empty() {
-        (mesh.triangles.clone(), mesh.triangle_polygon.clone())
-    } else {
-        fdt_scene::triangulate::triangulate(&mesh.positions, &mesh.polygons)
-    };
+    let (tris, owner) =
+        if mesh.triangles.len() == mesh.triangle_polygon.len() && !mesh.triangles.is_empty() {
+            (mesh.triangles.clone(), mesh.triangle_polygon.clone())
+        } else {
+            fdt_scene::triangulate::triangulate(&mesh.positions, &mesh.polygons)
+        };
     let tris: Vec<([u32; 3], u32)> = tris
         .into_iter()
         .zip(owner)
@@ -876,9 +973,13 @@ fn expand(mesh: &Mesh) -> Expanded {
         (n.length() > 1e-12 && n.is_finite()).then_some(i)
     };
     let use_tex = !mesh.tex_coords.is_empty()
-        && tris.iter().all(|(t, p)| t.iter().all(|&v| tex_of(*p, v).is_some()));
+        && tris
+            .iter()
+            .all(|(t, p)| t.iter().all(|&v| tex_of(*p, v).is_some()));
     let use_nor = !mesh.normals.is_empty()
-        && tris.iter().all(|(t, p)| t.iter().all(|&v| nor_of(*p, v).is_some()));
+        && tris
+            .iter()
+            .all(|(t, p)| t.iter().all(|&v| nor_of(*p, v).is_some()));
 
     // Computed normals: area-weighted, in the written winding.
     let computed: Vec<DVec3> = if use_nor {
@@ -910,7 +1011,11 @@ fn expand(mesh: &Mesh) -> Expanded {
     };
     for (t, p) in &tris {
         // glTF's front faces are counter-clockwise.
-        let order = if mesh.ccw { [t[0], t[1], t[2]] } else { [t[0], t[2], t[1]] };
+        let order = if mesh.ccw {
+            [t[0], t[1], t[2]]
+        } else {
+            [t[0], t[2], t[1]]
+        };
         for v in order {
             let key = (
                 v,

@@ -5,7 +5,7 @@
 //! inspects. Every reader used here is the one the round-trip tests check.
 
 use crate::format::Format;
-use fdt_table::{FaceDefTables, TransformField};
+use fdt_table::FaceDefTables;
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -73,7 +73,7 @@ pub struct TableSummary {
     pub visemes: Vec<u8>,
     /// Expressions defined (highLevelSelect of FAP 2 tables).
     pub expressions: Vec<u8>,
-    /// Per target: what drives it.
+    /// Per target (meshes first, then transforms, each by name): what drives it.
     pub targets: Vec<TargetSummary>,
 }
 
@@ -119,7 +119,7 @@ impl TableSummary {
         let mut faps = BTreeSet::new();
         let mut vis = BTreeSet::new();
         let mut exp = BTreeSet::new();
-        let mut targets: BTreeMap<(String, &str), (BTreeSet<u8>, BTreeSet<u32>)> = BTreeMap::new();
+        let mut targets: BTreeMap<(&str, String), TargetAcc> = BTreeMap::new();
         for t in &tables.tables {
             match t.fap_id {
                 1 => {
@@ -137,16 +137,20 @@ impl TableSummary {
                 s.vertex_entries += m.indices.len();
                 s.displacements += m.displacements.len();
                 s.borders += m.borders.len();
-                s.payload_bytes += 4 * m.borders.len() + 4 * m.indices.len() + 12 * m.displacements.len();
-                let e = targets.entry((m.target.clone(), "mesh")).or_default();
+                s.payload_bytes +=
+                    4 * m.borders.len() + 4 * m.indices.len() + 12 * m.displacements.len();
+                let e = targets.entry(("mesh", m.target.clone())).or_default();
                 e.0.insert(t.fap_id);
                 e.1.extend(m.indices.iter().copied());
             }
             for x in &t.transforms {
                 s.transform_entries += 1;
                 s.payload_bytes += 40;
-                let _ = matches!(x.field, TransformField::Rotation);
-                targets.entry((x.target.clone(), "transform")).or_default().0.insert(t.fap_id);
+                targets
+                    .entry(("transform", x.target.clone()))
+                    .or_default()
+                    .0
+                    .insert(t.fap_id);
             }
         }
         s.low_level_faps = faps.into_iter().collect();
@@ -154,7 +158,7 @@ impl TableSummary {
         s.expressions = exp.into_iter().collect();
         s.targets = targets
             .into_iter()
-            .map(|((name, kind), (f, v))| TargetSummary {
+            .map(|((kind, name), (f, v))| TargetSummary {
                 name,
                 kind: kind.to_string(),
                 faps: f.into_iter().collect(),
@@ -164,6 +168,9 @@ impl TableSummary {
         s
     }
 }
+
+/// FAPs and vertices seen per target while summarising.
+type TargetAcc = (BTreeSet<u8>, BTreeSet<u32>);
 
 /// Why a file could not be inspected.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -244,7 +251,11 @@ pub fn inspect(path: &Path) -> Result<InspectSummary, InspectError> {
 }
 
 /// Inspects bytes already read, as `format`; `path` names them in messages.
-pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<InspectSummary, InspectError> {
+pub fn inspect_bytes(
+    path: &Path,
+    format: Format,
+    bytes: &[u8],
+) -> Result<InspectSummary, InspectError> {
     let invalid = |message: String| InspectError::Invalid {
         path: path.to_path_buf(),
         message,
@@ -261,13 +272,15 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
     };
     match format {
         Format::Fdt => {
-            let f = fdt_table::read_fdt(bytes).map_err(|e| invalid(format!("{}: {e}", path.display())))?;
+            let f = fdt_table::read_fdt(bytes)
+                .map_err(|e| invalid(format!("{}: {e}", path.display())))?;
             s.model = Some(f.model_name.clone());
             s.details.push((
                 "format version".into(),
                 format!("{}.{}", f.header.version_major, f.header.version_minor),
             ));
-            s.details.push(("written by".into(), f.tool_version.clone()));
+            s.details
+                .push(("written by".into(), f.tool_version.clone()));
             let kinds: Vec<String> = f
                 .sections
                 .iter()
@@ -287,17 +300,23 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
             s.tables = Some(TableSummary::of(&f.tables));
         }
         Format::Json => {
-            let text = std::str::from_utf8(bytes).map_err(|e| invalid(format!("{}: not UTF-8: {e}", path.display())))?;
+            let text = std::str::from_utf8(bytes)
+                .map_err(|e| invalid(format!("{}: not UTF-8: {e}", path.display())))?;
             let doc = crate::json::read(text).map_err(|e| {
                 let mut map = fdt_diag::SourceMap::new();
                 let f = map.add(path.display().to_string(), text.to_string());
                 invalid(map.render(&e.to_diagnostic(f, text)))
             })?;
             s.model = Some(doc.model.clone());
-            s.details.push(("schema version".into(), doc.version.to_string()));
+            s.details
+                .push(("schema version".into(), doc.version.to_string()));
             for o in &doc.objects {
                 s.objects.push(match o {
-                    crate::json::JsonObject::Mesh { name, vertices, polygons } => ObjectSummary {
+                    crate::json::JsonObject::Mesh {
+                        name,
+                        vertices,
+                        polygons,
+                    } => ObjectSummary {
                         name: name.clone(),
                         kind: "mesh".into(),
                         vertices: Some(*vertices),
@@ -312,11 +331,16 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
             s.tables = Some(TableSummary::of(&doc.tables));
         }
         Format::Wrl | Format::Bt | Format::Vrml97 => {
-            let text = std::str::from_utf8(bytes).map_err(|e| invalid(format!("{}: not UTF-8: {e}", path.display())))?;
+            let text = std::str::from_utf8(bytes)
+                .map_err(|e| invalid(format!("{}: not UTF-8: {e}", path.display())))?;
             let mut map = fdt_diag::SourceMap::new();
             let f = map.add(path.display().to_string(), text.to_string());
-            let doc = crate::mpeg4_vrml::read_document(text, f, &map).map_err(|ds| invalid(map.render_all(&ds)))?;
-            if let Some(line) = text.lines().take(3).find(|l| l.contains("MPEG-4 face model"))
+            let doc = crate::mpeg4_vrml::read_document(text, f, &map)
+                .map_err(|ds| invalid(map.render_all(&ds)))?;
+            if let Some(line) = text
+                .lines()
+                .take(3)
+                .find(|l| l.contains("MPEG-4 face model"))
                 && let Some(q) = line.find('"')
                 && let Ok(name) = serde_json::Deserializer::from_str(&line[q..])
                     .into_iter::<String>()
@@ -344,7 +368,9 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
                 });
             }
             for n in &doc.scene.nodes {
-                if let (None, Some(name), fdt_scene::NodeKind::Transform(_)) = (n.use_of, &n.name, &n.kind) {
+                if let (None, Some(name), fdt_scene::NodeKind::Transform(_)) =
+                    (n.use_of, &n.name, &n.kind)
+                {
                     s.objects.push(transform_object(name));
                 }
             }
@@ -352,9 +378,11 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
             s.tables = Some(TableSummary::of(&doc.tables));
         }
         Format::Glb | Format::Gltf => {
-            let g = gltf::Gltf::from_slice(bytes).map_err(|e| invalid(format!("{}: {e}", path.display())))?;
+            let g = gltf::Gltf::from_slice(bytes)
+                .map_err(|e| invalid(format!("{}: {e}", path.display())))?;
             let asset = &g.document.as_json().asset;
-            s.details.push(("glTF version".into(), asset.version.clone()));
+            s.details
+                .push(("glTF version".into(), asset.version.clone()));
             if let Some(generator) = &asset.generator {
                 s.details.push(("generator".into(), generator.clone()));
             }
@@ -377,12 +405,16 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
                     .and_then(|raw| serde_json::from_str::<serde_json::Value>(raw.get()).ok())
                     .and_then(|v| {
                         v.get("targetNames")?.as_array().map(|a| {
-                            a.iter().filter_map(|x| x.as_str().map(str::to_string)).collect()
+                            a.iter()
+                                .filter_map(|x| x.as_str().map(str::to_string))
+                                .collect()
                         })
                     })
                     .unwrap_or_default();
                 s.objects.push(ObjectSummary {
-                    name: mesh.name().map_or_else(|| format!("mesh#{i}"), str::to_string),
+                    name: mesh
+                        .name()
+                        .map_or_else(|| format!("mesh#{i}"), str::to_string),
                     kind: "gltf-mesh".into(),
                     vertices: Some(vertices),
                     polygons: Some(triangles),
@@ -390,7 +422,8 @@ pub fn inspect_bytes(path: &Path, format: Format, bytes: &[u8]) -> Result<Inspec
                     morph_target_names: names,
                 });
             }
-            s.details.push(("animations".into(), g.animations().count().to_string()));
+            s.details
+                .push(("animations".into(), g.animations().count().to_string()));
         }
     }
     Ok(s)
@@ -435,7 +468,13 @@ fn ranges(v: &[u8]) -> String {
 impl fmt::Display for InspectSummary {
     /// The text `fdt-build inspect` prints.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "{}: {} ({} bytes)", self.path.display(), self.format, self.file_size)?;
+        writeln!(
+            f,
+            "{}: {} ({} bytes)",
+            self.path.display(),
+            self.format,
+            self.file_size
+        )?;
         if let Some(m) = &self.model {
             writeln!(f, "  model: {m}")?;
         }
@@ -453,7 +492,15 @@ impl fmt::Display for InspectSummary {
                     write!(f, ": {v} vertices")?;
                 }
                 if let Some(p) = o.polygons {
-                    write!(f, ", {p} {}", if o.kind == "gltf-mesh" { "triangles" } else { "polygons" })?;
+                    write!(
+                        f,
+                        ", {p} {}",
+                        if o.kind == "gltf-mesh" {
+                            "triangles"
+                        } else {
+                            "polygons"
+                        }
+                    )?;
                 }
                 if let Some(t) = o.morph_targets {
                     write!(f, ", {t} morph targets")?;
@@ -465,11 +512,25 @@ impl fmt::Display for InspectSummary {
             writeln!(
                 f,
                 "  tables: {} FaceDefTables, {} FaceDefMesh ({} vertex entries, {} displacements, {} borders), {} FaceDefTransform, {} bytes of table data",
-                t.tables, t.mesh_entries, t.vertex_entries, t.displacements, t.borders, t.transform_entries, t.payload_bytes
+                t.tables,
+                t.mesh_entries,
+                t.vertex_entries,
+                t.displacements,
+                t.borders,
+                t.transform_entries,
+                t.payload_bytes
             )?;
-            writeln!(f, "  low-level FAPs covered ({} of 66): {}", t.low_level_faps.len(), ranges(&t.low_level_faps))?;
+            writeln!(
+                f,
+                "  low-level FAPs covered ({} of 66): {}",
+                t.low_level_faps.len(),
+                ranges(&t.low_level_faps)
+            )?;
             writeln!(f, "  visemes: {}", ranges(&t.visemes))?;
             writeln!(f, "  expressions: {}", ranges(&t.expressions))?;
+            if !t.targets.is_empty() {
+                writeln!(f, "  targets ({}):", t.targets.len())?;
+            }
             for x in &t.targets {
                 write!(f, "    {} {}: FAPs {}", x.kind, x.name, ranges(&x.faps))?;
                 if x.kind == "mesh" {
@@ -500,7 +561,10 @@ mod tests {
         assert_eq!(sniff(p, b"{\"asset\": {}}"), Some(Format::Gltf));
         assert_eq!(sniff(p, b"  {\"schema\": \"x\"}"), Some(Format::Json));
         assert_eq!(sniff(p, b"#VRML V2.0 utf8\nFace {}"), Some(Format::Wrl));
-        assert_eq!(sniff(p, b"#VRML V2.0 utf8\nPROTO Face [ ]"), Some(Format::Vrml97));
+        assert_eq!(
+            sniff(p, b"#VRML V2.0 utf8\nPROTO Face [ ]"),
+            Some(Format::Vrml97)
+        );
         assert_eq!(sniff(Path::new("a.bt"), b"Group {}"), Some(Format::Bt));
         assert_eq!(sniff(p, b"hello"), None);
     }

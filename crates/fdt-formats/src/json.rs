@@ -108,13 +108,17 @@ pub enum JsonError {
         message: String,
     },
     /// `"schema"` is not [`SCHEMA_NAME`].
-    #[error("not an fdt-build tables document: \"schema\" is {found:?}, expected \"{SCHEMA_NAME}\"")]
+    #[error(
+        "not an fdt-build tables document: \"schema\" is {found:?}, expected \"{SCHEMA_NAME}\""
+    )]
     WrongSchema {
         /// The value found.
         found: String,
     },
     /// Written with a schema version this reader does not know.
-    #[error("schema version {found} is not supported (this fdt-build reads version {SCHEMA_VERSION}); use a newer fdt-build")]
+    #[error(
+        "schema version {found} is not supported (this fdt-build reads version {SCHEMA_VERSION}); use a newer fdt-build"
+    )]
     Version {
         /// The version found.
         found: u32,
@@ -152,9 +156,15 @@ impl JsonError {
             JsonError::Syntax { .. } => {
                 "the file must follow the schema in docs/output-formats.md; regenerate it with `fdt-build --format json`"
             }
-            JsonError::WrongSchema { .. } => "only JSON written by `fdt-build --format json` can be read",
-            JsonError::Version { .. } => "upgrade fdt-build, or regenerate the file with this version",
-            JsonError::Table(_) => "regenerate the file with fdt-build; it was edited or is damaged",
+            JsonError::WrongSchema { .. } => {
+                "only JSON written by `fdt-build --format json` can be read"
+            }
+            JsonError::Version { .. } => {
+                "upgrade fdt-build, or regenerate the file with this version"
+            }
+            JsonError::Table(_) => {
+                "regenerate the file with fdt-build; it was edited or is damaged"
+            }
         };
         d.with_help(help)
     }
@@ -235,7 +245,14 @@ fn push_f32s(out: &mut String, v: &[f32]) {
 }
 
 /// Writes `"key": [` items `]` with one item a line, or `[]` when empty.
-fn write_list<T>(out: &mut String, key: &str, indent: &str, items: &[T], last: bool, mut item: impl FnMut(&mut String, &T)) {
+fn write_list<T>(
+    out: &mut String,
+    key: &str,
+    indent: &str,
+    items: &[T],
+    last: bool,
+    mut item: impl FnMut(&mut String, &T),
+) {
     let _ = write!(out, "{indent}\"{key}\": [");
     for (i, it) in items.iter().enumerate() {
         out.push_str(if i == 0 { "\n" } else { ",\n" });
@@ -265,14 +282,20 @@ fn write_objects(out: &mut String, model: &OutputModel) {
     }
     for n in &scene.nodes {
         if let (None, Some(name), NodeKind::Transform(t)) = (n.use_of, &n.name, &n.kind) {
-            let mut s = format!("{{ \"name\": {}, \"kind\": \"transform\", \"center\": ", quote(name));
+            let mut s = format!(
+                "{{ \"name\": {}, \"kind\": \"transform\", \"center\": ",
+                quote(name)
+            );
             push_vec3_f64(&mut s, t.center.to_array());
             s.push_str(" }");
             items.push(s);
         }
     }
     for p in &model.pivots {
-        let mut s = format!("{{ \"name\": {}, \"kind\": \"transform\", \"center\": ", quote(&p.name));
+        let mut s = format!(
+            "{{ \"name\": {}, \"kind\": \"transform\", \"center\": ",
+            quote(&p.name)
+        );
         push_vec3_f64(&mut s, p.center);
         s.push_str(" }");
         items.push(s);
@@ -315,7 +338,14 @@ fn write_table(out: &mut String, t: &FapTable) {
     let _ = writeln!(out, "      \"fapID\": {},", t.fap_id);
     let _ = writeln!(out, "      \"highLevelSelect\": {},", t.high_level_select);
     write_list(out, "faceDefMesh", "      ", &t.meshes, false, write_mesh);
-    write_list(out, "faceDefTransform", "      ", &t.transforms, true, write_transform);
+    write_list(
+        out,
+        "faceDefTransform",
+        "      ",
+        &t.transforms,
+        true,
+        write_transform,
+    );
     out.push_str("    }");
 }
 

@@ -45,6 +45,7 @@
 //! ```
 
 pub mod format;
+pub mod gltf_out;
 pub mod inspect;
 pub mod json;
 pub mod model;

@@ -67,7 +67,7 @@ impl<'a> OutputModel<'a> {
             .iter()
             .map(|(l, p)| (l.as_str(), *p))
             .collect();
-        v.sort_by(|a, b| label_key(a.0).cmp(&label_key(b.0)));
+        v.sort_by_key(|a| label_key(a.0));
         v
     }
 }

@@ -145,14 +145,15 @@ impl Names {
                 && let Some(n) = &appearance.name
             {
                 let id = NodeId(i as u32);
-                let shared = appearance_by_name.get(n.as_str()).and_then(|(first, def)| {
-                    match &scene.nodes[first.0 as usize].kind {
-                        NodeKind::Shape { appearance: a, .. } if a == appearance => {
-                            Some(def.clone())
+                let shared =
+                    appearance_by_name.get(n.as_str()).and_then(|(first, def)| {
+                        match &scene.nodes[first.0 as usize].kind {
+                            NodeKind::Shape { appearance: a, .. } if a == appearance => {
+                                Some(def.clone())
+                            }
+                            _ => None,
                         }
-                        _ => None,
-                    }
-                });
+                    });
                 let def = match shared {
                     Some(d) => d,
                     None => {

@@ -101,10 +101,11 @@ fn synthetic_scene() -> Scene {
                 DVec2::new(0.5, 0.0),
                 DVec2::new(0.5, 1.0),
                 DVec2::new(0.0, 1.0),
-                DVec2::new(0.5, 0.0),
+                // The second quad's own coordinates at vertices 1 and 4: a seam.
+                DVec2::new(0.0, 0.0),
                 DVec2::new(1.0, 0.0),
                 DVec2::new(1.0, 1.0),
-                DVec2::new(0.5, 1.0),
+                DVec2::new(0.0, 1.0),
             ],
             tex_coord_index: Some(tci),
             normal_per_vertex: true,
@@ -241,14 +242,16 @@ fn read_mesh(r: &Read, name: &str) -> ReadMesh {
         .read_morph_targets()
         .map(|(p, _, _)| p.unwrap().map(v).collect())
         .collect();
-    let extras: serde_json::Value =
-        serde_json::from_str(mesh.extras().as_ref().unwrap().get()).unwrap();
-    let names = extras["targetNames"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|s| s.as_str().unwrap().to_string())
-        .collect();
+    // A mesh without targets has no extras.
+    let names = mesh.extras().as_ref().map_or_else(Vec::new, |raw| {
+        let extras: serde_json::Value = serde_json::from_str(raw.get()).unwrap();
+        extras["targetNames"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap().to_string())
+            .collect()
+    });
     let indices = reader.read_indices().unwrap().into_u32().collect();
     let uvs = reader
         .read_tex_coords(0)
@@ -306,7 +309,14 @@ fn morph_targets_reproduce_the_piecewise_linear_rule() {
             let hi = *fm.borders.last().unwrap();
             // Every border exactly, points inside intervals, and beyond both ends.
             let mut values: Vec<f64> = fm.borders.iter().map(|&b| b as f64).collect();
-            values.extend([lo as f64 - 300.0, hi as f64 + 400.0, 250.0, 777.0, -1.0, 1.0]);
+            values.extend([
+                lo as f64 - 300.0,
+                hi as f64 + 400.0,
+                250.0,
+                777.0,
+                -1.0,
+                1.0,
+            ]);
             if lo < 0 {
                 values.extend([-250.0, -999.0]);
             }
@@ -319,8 +329,8 @@ fn morph_targets_reproduce_the_piecewise_linear_rule() {
                 fdt_table::eval_mesh_table(fm, f, &mut want).unwrap();
                 for (j, p) in face.positions.iter().enumerate() {
                     let mut got = *p;
-                    for k in 0..n {
-                        got += face.targets[first_target + k][j] * w[k];
+                    for (t, wk) in face.targets[first_target..first_target + n].iter().zip(&w) {
+                        got += t[j] * *wk;
                     }
                     let s = src[j];
                     let expect = source.positions[s] + DVec3::from_array(want[s]);
@@ -387,7 +397,11 @@ fn gltf_world(r: &Read, mesh: &str) -> DMat4 {
 fn hierarchy_and_vrml_transforms_are_kept() {
     let scene = synthetic_scene();
     let r = read(&gltf_out::write_glb(&scene, &synthetic_tables()).unwrap());
-    let names: Vec<_> = r.doc.nodes().filter_map(|n| n.name().map(str::to_string)).collect();
+    let names: Vec<_> = r
+        .doc
+        .nodes()
+        .filter_map(|n| n.name().map(str::to_string))
+        .collect();
     for want in [
         "Root",
         "Head",
@@ -418,9 +432,49 @@ fn hierarchy_and_vrml_transforms_are_kept() {
     // Eye: clockwise in the file, counter-clockwise in glTF; written normals normalised.
     let e = read_mesh(&r, "Eye");
     let [a, b, c] = [0, 1, 2].map(|k| e.positions[e.indices[k] as usize]);
-    assert!((b - a).cross(c - a).z < 0.0, "winding flipped to face the written normal");
+    assert!(
+        (b - a).cross(c - a).z < 0.0,
+        "winding flipped to face the written normal"
+    );
     let mat = r.doc.materials().next().unwrap();
     assert_eq!(mat.name(), Some("skin"));
+}
+
+#[test]
+fn added_pivots_become_named_nodes_around_the_wrapped_ones() {
+    let scene = synthetic_scene();
+    let tables = synthetic_tables();
+    let mut model = fdt_formats::OutputModel::new("synthetic", &scene, &tables);
+    let eye = scene.find_node("LeftEye").unwrap();
+    model.pivots.push(fdt_formats::AddedPivot {
+        name: "LeftEyePivot".into(),
+        center: [0.3, 0.25, 0.1],
+        wraps: vec![eye],
+    });
+    let r = read(&gltf_out::write_glb_model(&model).unwrap());
+    let nodes: Vec<_> = r.doc.nodes().collect();
+    let pivot = nodes
+        .iter()
+        .find(|n| n.name() == Some("LeftEyePivot"))
+        .unwrap();
+    assert_eq!(pivot.transform().decomposed().0, [0.3, 0.25, 0.1]);
+    let back = pivot.children().next().unwrap();
+    assert_eq!(back.name(), Some("LeftEyePivot.center"));
+    assert_eq!(back.children().next().unwrap().name(), Some("LeftEye"));
+    // The root holds the face's Transform and the pivot, in scene order; nothing moved.
+    let root = nodes.iter().find(|n| n.name() == Some("Root")).unwrap();
+    let kids: Vec<_> = root
+        .children()
+        .map(|c| c.name().unwrap().to_string())
+        .collect();
+    assert_eq!(kids, ["Head", "LeftEyePivot"]);
+    let want = scene.mesh_world_matrix(MeshId(1));
+    let got = gltf_world(&r, "Eye");
+    for c in 0..4 {
+        assert!((want.col(c) - got.col(c)).abs().max_element() < 1e-6);
+    }
+    let text = gltf_out::write_gltf_json_model(&model).unwrap();
+    assert!(text.contains("LeftEyePivot.center"));
 }
 
 #[test]
@@ -430,7 +484,10 @@ fn gltf_json_with_embedded_buffer_reads_back_the_same() {
     let text = gltf_out::write_gltf_json(&scene, &tables).unwrap();
     assert!(text.contains("data:application/octet-stream;base64,"));
     let a = read_mesh(&read(text.as_bytes()), "Face");
-    let b = read_mesh(&read(&gltf_out::write_glb(&scene, &tables).unwrap()), "Face");
+    let b = read_mesh(
+        &read(&gltf_out::write_glb(&scene, &tables).unwrap()),
+        "Face",
+    );
     assert_eq!(a.positions, b.positions);
     assert_eq!(a.targets, b.targets);
     assert_eq!(a.names, b.names);
@@ -470,10 +527,16 @@ fn bad_tables_are_errors() {
     ));
     let mut t = synthetic_tables();
     t.tables[0].meshes[0].borders = vec![100, 500, 1080];
-    assert!(matches!(gltf_out::write_glb(&scene, &t), Err(GltfError::BadTable { .. })));
+    assert!(matches!(
+        gltf_out::write_glb(&scene, &t),
+        Err(GltfError::BadTable { .. })
+    ));
     let mut t = synthetic_tables();
     t.tables[0].meshes[0].displacements.pop();
-    assert!(matches!(gltf_out::write_glb(&scene, &t), Err(GltfError::BadTable { .. })));
+    assert!(matches!(
+        gltf_out::write_glb(&scene, &t),
+        Err(GltfError::BadTable { .. })
+    ));
 }
 
 fn repo() -> PathBuf {
@@ -498,7 +561,8 @@ fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
         .args(files)
         .output()
         .expect("node runs");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     Some((out.status.success(), text))
 }
 
@@ -519,14 +583,95 @@ fn khronos_validator_reports_zero_errors() {
         let mut sources = fdt_diag::SourceMap::new();
         let (face, _) = fdt_scene::obj::read(&obj, &mut sources).unwrap();
         let p = tmp.path().join("mediapipe.glb");
-        std::fs::write(&p, gltf_out::write_glb(&face, &FaceDefTables::default()).unwrap()).unwrap();
+        std::fs::write(
+            &p,
+            gltf_out::write_glb(&face, &FaceDefTables::default()).unwrap(),
+        )
+        .unwrap();
         files.push(p);
     }
     if let Some((ok, report)) = validate(&files) {
+        eprintln!("{report}");
         assert!(ok, "the validator found errors:\n{report}");
         for f in &files {
             let name = f.file_name().unwrap().to_string_lossy();
             assert!(report.contains(&format!("{name}: 0 error(s)")), "{report}");
+        }
+    }
+}
+
+/// Borders with exactly one 0: `neg` gaps below it, `pos` gaps above, at least one interval.
+fn borders_strategy() -> impl proptest::strategy::Strategy<Value = Vec<i32>> {
+    use proptest::prelude::*;
+    (
+        proptest::collection::vec(1i32..700, 0..3),
+        proptest::collection::vec(1i32..700, 0..3),
+    )
+        .prop_filter("one interval at least", |(n, p)| {
+            !n.is_empty() || !p.is_empty()
+        })
+        .prop_map(|(neg, pos)| {
+            let mut b = vec![0];
+            for g in &neg {
+                let first = b[0];
+                b.insert(0, first - g);
+            }
+            for g in &pos {
+                let last = *b.last().unwrap();
+                b.push(last + g);
+            }
+            b
+        })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+    /// Any valid table written as morph targets and driven by `interval_weights` gives the
+    /// decode rule's positions, at borders and between them.
+    #[test]
+    fn any_table_round_trips_through_morph_targets(
+        borders in borders_strategy(),
+        verts in proptest::sample::subsequence(vec![0u32, 1, 2, 3, 4, 5], 1..=6),
+        disp in proptest::collection::vec(-1e-3f32..1e-3, 3 * 6 * 5),
+        pick in 0usize..8,
+        offset in -2000.0f64..2000.0,
+    ) {
+        let scene = synthetic_scene();
+        let n = borders.len() - 1;
+        let displacements = (0..verts.len() * n)
+            .map(|i| [disp[3 * i], disp[3 * i + 1], disp[3 * i + 2]])
+            .collect();
+        let fm = FaceDefMesh {
+            target: "Face".into(),
+            borders: borders.clone(),
+            indices: verts,
+            displacements,
+        };
+        let tables = FaceDefTables {
+            tables: vec![FapTable {
+                fap_id: 5,
+                high_level_select: 1,
+                meshes: vec![fm.clone()],
+                transforms: vec![],
+            }],
+        };
+        let r = read(&gltf_out::write_glb(&scene, &tables).unwrap());
+        let face = read_mesh(&r, "Face");
+        proptest::prop_assert_eq!(face.targets.len(), n);
+        let src = source_of(&scene, "Face", &face.positions);
+        // A border itself, or any value.
+        let f = borders.get(pick).map_or(offset, |&b| f64::from(b));
+        let w = interval_weights(&borders, f);
+        let mut want = vec![[0.0f64; 3]; 6];
+        fdt_table::eval_mesh_table(&fm, f, &mut want).unwrap();
+        for (j, p) in face.positions.iter().enumerate() {
+            let mut got = *p;
+            for (t, wk) in face.targets.iter().zip(&w) {
+                got += t[j] * *wk;
+            }
+            let s = src[j];
+            let expect = scene.meshes[0].positions[s] + DVec3::from_array(want[s]);
+            proptest::prop_assert!((got - expect).length() < 1e-5, "F={} vertex {}: {} vs {}", f, s, got, expect);
         }
     }
 }

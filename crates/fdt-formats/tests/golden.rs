@@ -14,14 +14,20 @@ fn check(name: &str, text: &str) {
         std::fs::write(&path, text).unwrap();
         return;
     }
-    let want = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with UPDATE_GOLDEN=1 to create it)", path.display()));
+    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run with UPDATE_GOLDEN=1 to create it)",
+            path.display()
+        )
+    });
     if want != text {
         let line = want
             .lines()
             .zip(text.lines())
             .position(|(a, b)| a != b)
-            .map_or(want.lines().count().min(text.lines().count()) + 1, |i| i + 1);
+            .map_or(want.lines().count().min(text.lines().count()) + 1, |i| {
+                i + 1
+            });
         panic!(
             "{name} differs from the golden file at line {line}; if intended, rerun with UPDATE_GOLDEN=1 and review the diff"
         );
@@ -31,13 +37,19 @@ fn check(name: &str, text: &str) {
 #[test]
 fn small_scene_wrl() {
     let (s, t) = (small_scene(), small_tables());
-    check("small-scene.wrl", &mpeg4_vrml::write(&small_model(&s, &t), Flavour::Wrl).unwrap());
+    check(
+        "small-scene.wrl",
+        &mpeg4_vrml::write(&small_model(&s, &t), Flavour::Wrl).unwrap(),
+    );
 }
 
 #[test]
 fn small_scene_bt() {
     let (s, t) = (small_scene(), small_tables());
-    check("small-scene.bt", &mpeg4_vrml::write(&small_model(&s, &t), Flavour::Bt).unwrap());
+    check(
+        "small-scene.bt",
+        &mpeg4_vrml::write(&small_model(&s, &t), Flavour::Bt).unwrap(),
+    );
 }
 
 #[test]

@@ -16,7 +16,11 @@ fn small_scene_reads_back() {
     assert_eq!(doc.tables, t);
     assert_eq!(doc.model, "small-scene");
     assert_eq!(doc.version, json::SCHEMA_VERSION);
-    let labels: Vec<&str> = doc.feature_points.iter().map(|f| f.label.as_str()).collect();
+    let labels: Vec<&str> = doc
+        .feature_points
+        .iter()
+        .map(|f| f.label.as_str())
+        .collect();
     assert_eq!(labels, ["2.1", "2.10", "3.5"]);
     assert_eq!(doc.pivots.len(), 1);
     assert_eq!(doc.pivots[0].center, [-0.3, 0.35, 0.12]);
@@ -68,11 +72,17 @@ fn broken_tables_are_refused() {
         {"fapID": 3, "faceDefMesh": [{"target": "Skin", "intervalBorders": [0, 10],
           "coordIndex": [1, 2], "displacements": [[0, 0, 0]]}]}]}"#;
     let e = json::read(text).unwrap_err();
-    assert!(matches!(e, JsonError::Table(ref m) if m.contains("displacements")), "{e}");
+    assert!(
+        matches!(e, JsonError::Table(ref m) if m.contains("displacements")),
+        "{e}"
+    );
     let text = r#"{"schema": "fdt-build/faceDefTables", "version": 1, "tables": [
         {"fapID": 23, "faceDefTransform": [{"target": "E", "fieldId": 7}]}]}"#;
     let e = json::read(text).unwrap_err();
-    assert!(matches!(e, JsonError::Table(ref m) if m.contains("fieldId 7")), "{e}");
+    assert!(
+        matches!(e, JsonError::Table(ref m) if m.contains("fieldId 7")),
+        "{e}"
+    );
     let text = r#"{"schema": "fdt-build/faceDefTables", "version": 1, "tables": [{"fapID": 99}]}"#;
     assert!(matches!(json::read(text), Err(JsonError::Table(_))));
 }

@@ -62,9 +62,18 @@ fn output<'a>(model: &'a FaceModel, c: &'a Compiled) -> OutputModel<'a> {
 
 fn texts(out: &OutputModel) -> Vec<(&'static str, String)> {
     vec![
-        ("small-head.wrl", mpeg4_vrml::write(out, Flavour::Wrl).unwrap()),
-        ("small-head.bt", mpeg4_vrml::write(out, Flavour::Bt).unwrap()),
-        ("small-head.vrml97.wrl", mpeg4_vrml::write(out, Flavour::Vrml97).unwrap()),
+        (
+            "small-head.wrl",
+            mpeg4_vrml::write(out, Flavour::Wrl).unwrap(),
+        ),
+        (
+            "small-head.bt",
+            mpeg4_vrml::write(out, Flavour::Bt).unwrap(),
+        ),
+        (
+            "small-head.vrml97.wrl",
+            mpeg4_vrml::write(out, Flavour::Vrml97).unwrap(),
+        ),
         ("small-head.json", json::write(out)),
     ]
 }
@@ -80,7 +89,10 @@ fn golden_files_and_thread_independence() {
     let model = load();
     let one = compile(&model, 1);
     let two = compile(&model, 2);
-    assert!(!one.tables.tables.is_empty(), "the small head compiles to some tables");
+    assert!(
+        !one.tables.tables.is_empty(),
+        "the small head compiles to some tables"
+    );
     let a = texts(&output(&model, &one));
     let b = texts(&output(&model, &two));
     assert_eq!(a, b, "1 and 2 threads give the same bytes");
@@ -92,7 +104,10 @@ fn golden_files_and_thread_independence() {
         }
         let want = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("{}: {e} (run with UPDATE_GOLDEN=1)", path.display()));
-        assert!(want == *text, "{name} differs from its golden file; rerun with UPDATE_GOLDEN=1 and review the diff if intended");
+        assert!(
+            want == *text,
+            "{name} differs from its golden file; rerun with UPDATE_GOLDEN=1 and review the diff if intended"
+        );
     }
 }
 
@@ -122,11 +137,27 @@ fn every_format_round_trips_and_deforms_the_same() {
                 f.set(t.fap_id, amp);
                 for fm in &t.meshes {
                     let m0 = mesh_by_label(&model.scene, &fm.target).unwrap();
-                    let m1 = mesh_by_label(&doc.scene, &fm.target).expect("target in re-read scene");
-                    let p0: Vec<[f64; 3]> = model.scene.mesh(m0).positions.iter().map(|p| p.to_array()).collect();
-                    let p1: Vec<[f64; 3]> = doc.scene.mesh(m1).positions.iter().map(|p| p.to_array()).collect();
+                    let m1 =
+                        mesh_by_label(&doc.scene, &fm.target).expect("target in re-read scene");
+                    let p0: Vec<[f64; 3]> = model
+                        .scene
+                        .mesh(m0)
+                        .positions
+                        .iter()
+                        .map(|p| p.to_array())
+                        .collect();
+                    let p1: Vec<[f64; 3]> = doc
+                        .scene
+                        .mesh(m1)
+                        .positions
+                        .iter()
+                        .map(|p| p.to_array())
+                        .collect();
                     assert_eq!(p0, p1, "{}", fm.target);
-                    assert_eq!(ev0.deform(&fm.target, &p0, &f), ev1.deform(&fm.target, &p1, &f));
+                    assert_eq!(
+                        ev0.deform(&fm.target, &p0, &f),
+                        ev1.deform(&fm.target, &p1, &f)
+                    );
                 }
             }
         }

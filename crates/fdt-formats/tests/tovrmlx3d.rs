@@ -50,7 +50,11 @@ fn vrml97_flavour_parses_without_warnings() {
         let p = entry.unwrap().path();
         if p.to_string_lossy().ends_with(".vrml97.wrl") {
             let err = stderr_of(&p);
-            assert!(err.is_empty(), "{}: tovrmlx3d reported:\n{err}", p.display());
+            assert!(
+                err.is_empty(),
+                "{}: tovrmlx3d reported:\n{err}",
+                p.display()
+            );
             checked += 1;
         }
     }

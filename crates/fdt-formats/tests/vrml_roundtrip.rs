@@ -50,7 +50,11 @@ fn small_scene_round_trips_in_every_flavour() {
         let text = mpeg4_vrml::write(&model, flavour).unwrap();
         let doc = read(&text);
         assert_eq!(doc.tables, t, "{flavour:?}");
-        assert!(doc.diagnostics.is_empty(), "{flavour:?}: {:?}", doc.diagnostics);
+        assert!(
+            doc.diagnostics.is_empty(),
+            "{flavour:?}: {:?}",
+            doc.diagnostics
+        );
         assert_eq!(
             doc.feature_points,
             vec![[0.0, 1.48, 0.002], [0.0, 1.49, 0.002], [0.3, 1.504, 0.001]],
@@ -68,7 +72,10 @@ fn small_scene_round_trips_in_every_flavour() {
             assert_eq!(b.positions, m.positions, "{label}");
             assert_eq!(b.polygons, m.polygons, "{label}");
             assert_eq!(b.tex_coords, m.tex_coords, "{label}");
-            assert_eq!((b.ccw, b.solid, b.convex, b.crease_angle), (m.ccw, m.solid, m.convex, m.crease_angle));
+            assert_eq!(
+                (b.ccw, b.solid, b.convex, b.crease_angle),
+                (m.ccw, m.solid, m.convex, m.crease_angle)
+            );
         }
         // The added pivot is a real Transform with its center, around the right eye.
         let pivot = doc.scene.find_node("RightEyePivot").expect("pivot");
@@ -79,7 +86,10 @@ fn small_scene_round_trips_in_every_flavour() {
         assert_eq!(doc.scene.meshes_under(pivot).len(), 1);
         // World matrices survive: the skin's world positions are the same.
         let skin = mesh_by_label(&doc.scene, "Skin").unwrap();
-        assert_eq!(doc.scene.world_positions(skin), s.world_positions(MeshId(0)));
+        assert_eq!(
+            doc.scene.world_positions(skin),
+            s.world_positions(MeshId(0))
+        );
     }
 }
 
@@ -91,10 +101,19 @@ fn bt_has_no_header_and_no_proto_and_uses_shapes() {
     assert!(!text.contains("PROTO"));
     assert!(text.contains("faceSceneGraphNode USE SkinShape"));
     assert!(text.contains("faceSceneGraphNode USE mesh_2_shape"));
-    assert!(!text.contains("faceSceneGraphNode USE Skin\n"), "must USE the Shape, not the IFS");
+    assert!(
+        !text.contains("faceSceneGraphNode USE Skin\n"),
+        "must USE the Shape, not the IFS"
+    );
     let vrml97 = mpeg4_vrml::write(&small_model(&s, &t), Flavour::Vrml97).unwrap();
     assert!(vrml97.starts_with("#VRML V2.0 utf8\n"));
-    for p in ["Face", "FDP", "FaceDefTables", "FaceDefMesh", "FaceDefTransform"] {
+    for p in [
+        "Face",
+        "FDP",
+        "FaceDefTables",
+        "FaceDefMesh",
+        "FaceDefTransform",
+    ] {
         assert!(vrml97.contains(&format!("PROTO {p} [")), "{p}");
     }
 }
@@ -122,7 +141,9 @@ fn second_cycle_is_a_fixpoint() {
 }
 
 fn amplitudes() -> Vec<f64> {
-    vec![-1500.0, -1000.0, -250.5, 0.0, 31.0, 63.0, 499.0, 600.0, 1000.0, 2048.0]
+    vec![
+        -1500.0, -1000.0, -250.5, 0.0, 31.0, 63.0, 499.0, 600.0, 1000.0, 2048.0,
+    ]
 }
 
 /// Every mesh target deformed by every table at several amplitudes, in world-independent local
@@ -136,14 +157,28 @@ fn assert_same_deformation(orig: (&Scene, &FaceDefTables), back: (&Scene, &FaceD
             faps.set(table.fap_id, a);
             for fm in &table.meshes {
                 let m0 = mesh_by_label(orig.0, &fm.target).unwrap();
-                let neutral0: Vec<[f64; 3]> = orig.0.mesh(m0).positions.iter().map(|p| p.to_array()).collect();
+                let neutral0: Vec<[f64; 3]> = orig
+                    .0
+                    .mesh(m0)
+                    .positions
+                    .iter()
+                    .map(|p| p.to_array())
+                    .collect();
                 let want = ev_orig.deform(&fm.target, &neutral0, &faps);
                 // The re-read scene knows the mesh by the same target (via the mapping comment
                 // for the unnamed one) — find it through the re-read table's Shape.
                 let m1 = mesh_by_label(back.0, &fm.target)
-                    .or_else(|| mesh_by_label(back.0, &format!("{}_shape", fm.target.replace('#', "_"))))
+                    .or_else(|| {
+                        mesh_by_label(back.0, &format!("{}_shape", fm.target.replace('#', "_")))
+                    })
                     .unwrap();
-                let neutral1: Vec<[f64; 3]> = back.0.mesh(m1).positions.iter().map(|p| p.to_array()).collect();
+                let neutral1: Vec<[f64; 3]> = back
+                    .0
+                    .mesh(m1)
+                    .positions
+                    .iter()
+                    .map(|p| p.to_array())
+                    .collect();
                 let got = ev_back.deform(&fm.target, &neutral1, &faps);
                 assert_eq!(got, want, "FAP {} at {a}, {}", table.fap_id, fm.target);
                 if a != 0.0 && table.fap_id > 2 && fm.displacements.iter().any(|d| d != &[0.0; 3]) {
@@ -167,7 +202,10 @@ fn re_read_tables_deform_like_the_originals() {
     let mut faps = FapValues::new();
     faps.set(3, 600.0);
     let offs = ev.mesh_offsets("Skin", 5, &faps);
-    assert!((offs[0][0] - 600.0).abs() < 1e-9 && (offs[0][2] - 400.0).abs() < 1e-9, "{offs:?}");
+    assert!(
+        (offs[0][0] - 600.0).abs() < 1e-9 && (offs[0][2] - 400.0).abs() < 1e-9,
+        "{offs:?}"
+    );
 }
 
 #[test]
@@ -177,7 +215,9 @@ fn output_is_identical_across_runs_and_threads() {
     for flavour in FLAVOURS {
         let first = mpeg4_vrml::write(&model, flavour).unwrap();
         std::thread::scope(|sc| {
-            let hs: Vec<_> = (0..4).map(|_| sc.spawn(|| mpeg4_vrml::write(&model, flavour).unwrap())).collect();
+            let hs: Vec<_> = (0..4)
+                .map(|_| sc.spawn(|| mpeg4_vrml::write(&model, flavour).unwrap()))
+                .collect();
             for h in hs {
                 assert_eq!(h.join().unwrap(), first);
             }
@@ -222,7 +262,10 @@ fn hand_written_scene_reads_with_defaults() {
 
 #[test]
 fn ifs_use_is_accepted_group_use_is_an_error() {
-    let ifs = HAND.replace("faceSceneGraphNode USE Skin", "faceSceneGraphNode USE SkinIFS");
+    let ifs = HAND.replace(
+        "faceSceneGraphNode USE Skin",
+        "faceSceneGraphNode USE SkinIFS",
+    );
     assert_eq!(read(&ifs).tables.tables[0].meshes[0].target, "SkinIFS");
     let grp = HAND.replace("faceSceneGraphNode USE Skin", "faceSceneGraphNode USE G");
     let e = read_err(&grp);
@@ -276,4 +319,38 @@ proptest! {
         let file = sources.add("x.wrl", text.clone());
         let _ = mpeg4_vrml::read_document(&text, file, &sources);
     }
+}
+
+#[test]
+fn pivots_on_the_same_nodes_nest_in_list_order() {
+    let (s, t) = (small_scene(), small_tables());
+    let mut model = small_model(&s, &t);
+    // Three head pivots on the same root, as the modelers emit for FAPs 48-50.
+    for name in ["HeadPitch", "HeadYaw", "HeadRoll"] {
+        model.pivots.push(fdt_formats::AddedPivot {
+            name: name.into(),
+            center: [0.0, -0.5, 0.0],
+            wraps: vec![fdt_scene::NodeId(0)],
+        });
+    }
+    let text = mpeg4_vrml::write(&model, Flavour::Wrl).unwrap();
+    let p = text.find("DEF HeadPitch Transform").unwrap();
+    let y = text.find("DEF HeadYaw Transform").unwrap();
+    let r = text.find("DEF HeadRoll Transform").unwrap();
+    let h = text.find("DEF Head Transform").unwrap();
+    assert!(p < y && y < r && r < h, "pitch ⊃ yaw ⊃ roll ⊃ Head");
+    let doc = read(&text);
+    let pitch = doc.scene.find_node("HeadPitch").unwrap();
+    let yaw = doc.scene.find_node("HeadYaw").unwrap();
+    let roll = doc.scene.find_node("HeadRoll").unwrap();
+    assert_eq!(doc.scene.node(yaw).parent, Some(pitch));
+    assert_eq!(doc.scene.node(roll).parent, Some(yaw));
+    assert_eq!(doc.scene.roots[0], pitch);
+    // Pivots that are not siblings are refused.
+    model.pivots.push(fdt_formats::AddedPivot {
+        name: "Bad".into(),
+        center: [0.0; 3],
+        wraps: vec![fdt_scene::NodeId(0), fdt_scene::NodeId(6)],
+    });
+    assert!(mpeg4_vrml::write(&model, Flavour::Wrl).is_err());
 }

@@ -87,6 +87,17 @@ pub fn build_head(face: &ObjMesh) -> Result<Head, String> {
             face.positions.len()
         ));
     }
+    if face.tex_coords.len() != face.positions.len() {
+        return Err(format!(
+            "the face has {} texture coordinates for {} vertices",
+            face.tex_coords.len(),
+            face.positions.len()
+        ));
+    }
+    let n = face.positions.len() as u32;
+    if let Some(t) = face.triangles.iter().find(|t| t.iter().any(|&v| v >= n)) {
+        return Err(format!("triangle {t:?} refers to a vertex the face lacks"));
+    }
     check_contours(&face.positions, &face.triangles, 1e-4)?;
     let mut skin = SkinBuilder::new(face);
     let eyes = [
@@ -423,15 +434,25 @@ impl SkinBuilder {
     fn open_eye(&mut self, upper: &[u32], lower: &[u32], c: DVec3) {
         self.removed
             .extend(triangles_inside(&self.mesh.triangles, upper, lower));
+        let mut corners: Option<(u32, u32)> = None;
         for chain in [upper, lower] {
+            let last = chain.len() - 1;
             let inner: Vec<u32> = chain
                 .iter()
-                .map(|&v| {
-                    let p = self.mesh.positions[v as usize];
-                    let q = c + (p - c).normalize() * (EYE_RADIUS - 0.12);
-                    self.add(q, v, SOCKET)
+                .enumerate()
+                .map(|(k, &v)| match corners {
+                    // Both lids share the corner vertices of the lining, as they share the
+                    // corners of the margin.
+                    Some((a, _)) if k == 0 => a,
+                    Some((_, b)) if k == last => b,
+                    _ => {
+                        let p = self.mesh.positions[v as usize];
+                        let q = c + (p - c).normalize() * (EYE_RADIUS - 0.12);
+                        self.add(q, v, SOCKET)
+                    }
                 })
                 .collect();
+            corners = Some((inner[0], inner[last]));
             self.strip(chain, &inner);
         }
     }
@@ -440,6 +461,9 @@ impl SkinBuilder {
     /// ellipsoid, each border vertex's column sliding along the ellipsoid towards its back pole.
     fn close_back_of_head(&mut self) {
         let border = border_loop(&self.mesh.triangles, &self.removed);
+        let Some(&first) = border.first() else {
+            return; // a closed face needs no back
+        };
         let k_rings = 9;
         let mut columns: Vec<Vec<u32>> = Vec::new();
         for &b in &border {
@@ -460,7 +484,7 @@ impl SkinBuilder {
             }
             columns.push(col);
         }
-        let pole = self.add(SKULL_CENTER - DVec3::Z * SKULL_RADII.z, border[0], HAIR);
+        let pole = self.add(SKULL_CENTER - DVec3::Z * SKULL_RADII.z, first, HAIR);
         let m = columns.len();
         let mut tris = Vec::new();
         for j in 0..m {
@@ -567,7 +591,7 @@ fn lip_region(triangles: &[[u32; 3]]) -> BTreeSet<u32> {
 }
 
 /// The outer border of the kept skin triangles (edges used once that are not on an opening),
-/// as a closed loop starting at its highest vertex and running towards −x.
+/// as a closed loop in the direction the triangles run it, starting at its lowest vertex number.
 fn border_loop(triangles: &[[u32; 3]], removed: &BTreeSet<usize>) -> Vec<u32> {
     let kept: Vec<[u32; 3]> = triangles
         .iter()
@@ -609,4 +633,50 @@ fn border_loop(triangles: &[[u32; 3]], removed: &BTreeSet<usize>) -> Vec<u32> {
         lp.push(n);
     }
     lp
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eyeball_sits_behind_a_ring_of_lids() {
+        // Lid margin: a ring of radius 1 in the plane z = 5 around (2, 3).
+        let mut p = Vec::new();
+        for k in 0..8 {
+            let a = std::f64::consts::TAU * k as f64 / 8.0;
+            p.push(DVec3::new(2.0 + a.cos(), 3.0 + a.sin(), 5.0));
+        }
+        let upper = [0u32, 1, 2, 3, 4];
+        let lower = [0u32, 7, 6, 5, 4];
+        let c = eyeball_center(&p, &upper, &lower).unwrap();
+        let r = EYE_RADIUS + LID_CLEARANCE;
+        assert!((c.x - 2.0).abs() < 1e-9 && (c.y - 3.0).abs() < 1e-9);
+        assert!((c.z - (5.0 - (r * r - 1.0).sqrt())).abs() < 1e-6);
+        for q in &p {
+            assert!(q.distance(c) >= r - 1e-6);
+        }
+    }
+
+    #[test]
+    fn too_wide_an_opening_is_refused() {
+        let p = vec![
+            DVec3::new(-2.0, 0.0, 0.0),
+            DVec3::new(0.0, 0.1, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(0.0, -0.1, 0.0),
+        ];
+        let e = eyeball_center(&p, &[0, 1, 2], &[0, 3, 2]).unwrap_err();
+        assert!(e.contains("too wide"), "{e}");
+    }
+
+    #[test]
+    fn slerp_ends_and_stays_unit() {
+        let (a, b) = (DVec3::X, -DVec3::Z);
+        assert!((slerp(a, b, 0.0) - a).length() < 1e-12);
+        assert!((slerp(a, b, 1.0) - b).length() < 1e-12);
+        assert!((slerp(a, b, 0.3).length() - 1.0).abs() < 1e-12);
+        assert_eq!(smoothstep(0.0, 1.0, -1.0), 0.0);
+        assert_eq!(smoothstep(0.0, 1.0, 0.5), 0.5);
+    }
 }

@@ -352,3 +352,44 @@ fn committed_pictures_are_up_to_date() {
         );
     }
 }
+
+/// The skin is one consistently oriented surface: each edge shared by two triangles is run in
+/// opposite directions by them, no edge has more than two, and every vertex is used.
+#[test]
+fn skin_is_consistently_oriented_and_has_no_loose_vertices() {
+    let s = head_scene();
+    let (m, skin) = mesh(&s, "Face");
+    let tris = &s.scene.mesh(m).triangles;
+    let mut directed = std::collections::BTreeMap::new();
+    for t in tris {
+        for k in 0..3 {
+            *directed.entry((t[k], t[(k + 1) % 3])).or_insert(0) += 1;
+        }
+    }
+    for (&(a, b), &n) in &directed {
+        assert_eq!(n, 1, "edge {a}->{b} is run {n} times");
+        let back = directed.get(&(b, a)).copied().unwrap_or(0);
+        assert!(back <= 1, "edge {a}-{b} has more than two triangles");
+    }
+    let mut used = vec![false; skin.len()];
+    for t in tris {
+        for &v in t {
+            used[v as usize] = true;
+        }
+    }
+    let loose: Vec<usize> = (0..used.len()).filter(|&i| !used[i]).collect();
+    assert!(loose.is_empty(), "unused skin vertices {loose:?}");
+    // The closed head leaves exactly three holes: the mouth and the two eyes are lined, so the
+    // only border edges are the inner edges of the lip rolls and eye sockets.
+    let border: Vec<(u32, u32)> = directed
+        .keys()
+        .copied()
+        .filter(|&(a, b)| !directed.contains_key(&(b, a)))
+        .collect();
+    assert!(
+        border
+            .iter()
+            .all(|&(a, b)| a as usize >= FACE_VERTICES && b as usize >= FACE_VERTICES),
+        "{border:?}"
+    );
+}

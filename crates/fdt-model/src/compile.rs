@@ -122,7 +122,10 @@ pub struct Compiled {
 /// implemented on this model (a missing FP or object) is listed in `coverage` with the reason.
 pub fn compile(model: &FaceModel, opts: &CompileOptions) -> Compiled {
     match opts.threads {
-        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n.max(1)).build() {
+        Some(n) => match rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+        {
             Ok(pool) => pool.install(|| compile_in_pool(model, opts)),
             Err(_) => compile_in_pool(model, opts),
         },
@@ -236,7 +239,11 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
 
 /// Visemes and expressions from the low-level tables (the high-level modeler), with coverage
 /// and provenance.
-fn high_level(low: &FaceDefTables, out: &mut Compiled, tables: &mut Vec<(FapTable, FapProvenance)>) {
+fn high_level(
+    low: &FaceDefTables,
+    out: &mut Compiled,
+    tables: &mut Vec<(FapTable, FapProvenance)>,
+) {
     let std = fdt_semantics::standard::standard();
     for (fap_id, defs) in [(1u8, &std.visemes), (2u8, &std.expressions)] {
         let hl = crate::high_level::compile(low, defs, fap_id, HIGH_LEVEL_TOLERANCE);
@@ -245,10 +252,7 @@ fn high_level(low: &FaceDefTables, out: &mut Compiled, tables: &mut Vec<(FapTabl
             message: m,
         }));
         for def in defs.iter().filter(|d| d.number != 0) {
-            let table = hl
-                .tables
-                .iter()
-                .find(|t| t.high_level_select == def.number);
+            let table = hl.tables.iter().find(|t| t.high_level_select == def.number);
             out.coverage.push(FapCoverage {
                 fap: fap_id,
                 high_level_select: def.number,
@@ -264,7 +268,12 @@ fn high_level(low: &FaceDefTables, out: &mut Compiled, tables: &mut Vec<(FapTabl
                 prov.high_level_select = def.number;
                 let faps: Vec<(u8, f64)> =
                     def.faps.iter().map(|&(n, a)| (n, f64::from(a))).collect();
-                prov.region = format!("{} {}: {}", if fap_id == 1 { "viseme" } else { "expression" }, def.number, def.name);
+                prov.region = format!(
+                    "{} {}: {}",
+                    if fap_id == 1 { "viseme" } else { "expression" },
+                    def.number,
+                    def.name
+                );
                 for m in &t.meshes {
                     for &v in &m.indices {
                         prov.vertices.push(VertexWhy {
@@ -324,7 +333,11 @@ fn build_rotation(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, 
         .map(|g| ((g.mesh.0, g.vertex), g.weight))
         .collect();
     for m in &r.meshes {
-        let mesh_id = ctx.meshes.iter().find(|g| g.target == m.target).map(|g| g.id);
+        let mesh_id = ctx
+            .meshes
+            .iter()
+            .find(|g| g.target == m.target)
+            .map(|g| g.id);
         for &v in &m.indices {
             let w = mesh_id
                 .and_then(|id| weights.get(&(id.0, v)).copied())
@@ -378,4 +391,3 @@ fn transform_output(
         pivots: Vec::new(),
     })
 }
-

@@ -88,7 +88,9 @@ impl<'a> Context<'a> {
                     .triangles
                     .iter()
                     .copied()
-                    .filter(|t| t.iter().all(|&v| v < n) && t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                    .filter(|t| {
+                        t.iter().all(|&v| v < n) && t[0] != t[1] && t[1] != t[2] && t[0] != t[2]
+                    })
                     .collect();
                 MeshGeom {
                     id,
@@ -140,7 +142,9 @@ impl<'a> Context<'a> {
         let fp = self.model.feature_points.get(&id)?;
         if let FpSource::Vertex { mesh, vertex } = fp.source
             && meshes.contains(&mesh)
-            && self.mesh(mesh).is_some_and(|g| (vertex as usize) < g.world.len())
+            && self
+                .mesh(mesh)
+                .is_some_and(|g| (vertex as usize) < g.world.len())
         {
             return Some((mesh, vertex));
         }

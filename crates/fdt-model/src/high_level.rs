@@ -1,7 +1,7 @@
 //! The high-level compiler: visemes (FAP 1) and expressions (FAP 2) as FaceDefTables with
 //! `highLevelSelect`, built from the model's own low-level tables.
 //!
-//! (modelB's file.) A viseme or expression is defined (in `semantics/mpeg4/visemes.toml` and
+//! A viseme or expression is defined (in `semantics/mpeg4/visemes.toml` and
 //! `expressions.toml`) as amplitudes `a_j` of low-level FAPs. Its table is driven by the blend or
 //! intensity `s` in 0..=63, and at `s` the face must look like the low-level FAPs applied at
 //! `a_j · s / 63`. Each low-level table is piecewise linear in its own amplitude, so the sum is
@@ -12,7 +12,9 @@
 //! Transform FAPs in a definition (gaze, head) become FaceDefTransforms scaled by `a_j / 63`.
 
 use fdt_semantics::standard::HighLevelDef;
-use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table};
+use fdt_table::{
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table,
+};
 use std::collections::BTreeMap;
 
 /// The largest blend / intensity value (6 bits).
@@ -78,8 +80,7 @@ pub fn compile(
             out.tables.push(table);
         }
     }
-    out.tables
-        .sort_by_key(|t| (t.fap_id, t.high_level_select));
+    out.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
     out
 }
 
@@ -111,7 +112,10 @@ fn combine(
     let mut by_target: BTreeMap<&str, Vec<(&FaceDefMesh, f64)>> = BTreeMap::new();
     for (t, amp) in used {
         for m in &t.meshes {
-            by_target.entry(m.target.as_str()).or_default().push((m, *amp));
+            by_target
+                .entry(m.target.as_str())
+                .or_default()
+                .push((m, *amp));
         }
     }
     for (target, parts) in by_target {
@@ -194,7 +198,11 @@ fn merge_transform(a: &mut FaceDefTransform, b: &FaceDefTransform) -> bool {
 }
 
 /// The combined table of one mesh, or `None` when nothing moves.
-fn combine_mesh(target: &str, parts: &[(&FaceDefMesh, f64)], tolerance: f64) -> Option<FaceDefMesh> {
+fn combine_mesh(
+    target: &str,
+    parts: &[(&FaceDefMesh, f64)],
+    tolerance: f64,
+) -> Option<FaceDefMesh> {
     let size = parts
         .iter()
         .flat_map(|(m, _)| m.indices.iter())

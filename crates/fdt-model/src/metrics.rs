@@ -73,7 +73,12 @@ pub struct FpAccuracy {
 
 /// Measures how exactly the FP of a slide or translate FAP moves (rotations: along the arc, the
 /// driven coordinate is the chord's component and is measured the same way).
-pub fn fp_accuracy(ctx: &Context, eval: &Evaluator, fap: u8, entry: &FapImpl) -> Option<FpAccuracy> {
+pub fn fp_accuracy(
+    ctx: &Context,
+    eval: &Evaluator,
+    fap: u8,
+    entry: &FapImpl,
+) -> Option<FpAccuracy> {
     let fp = entry.fp?;
     let meshes = region::object_meshes(ctx, entry).ok()?;
     let (m, v) = ctx.fp_vertex(fp, &meshes)?;
@@ -94,7 +99,11 @@ pub fn fp_accuracy(ctx: &Context, eval: &Evaluator, fap: u8, entry: &FapImpl) ->
         acc.driven_error = acc.driven_error.max((driven - want).abs() / want.abs());
         let across = d - dir * driven;
         let depth = ctx.frame.z * across.dot(ctx.frame.z);
-        let off = if entry.kind == MoveKind::Slide { across - depth } else { across };
+        let off = if entry.kind == MoveKind::Slide {
+            across - depth
+        } else {
+            across
+        };
         acc.off_axis = acc.off_axis.max(off.length() / want.abs());
         if entry.kind == MoveKind::Slide {
             let face = ctx.frame.to_face(p);
@@ -109,7 +118,12 @@ pub fn fp_accuracy(ctx: &Context, eval: &Evaluator, fap: u8, entry: &FapImpl) ->
 }
 
 /// Every (mesh, vertex) a FAP moves at any of `amplitudes`, exactly (any nonzero offset).
-pub fn moved(ctx: &Context, eval: &Evaluator, fap: u8, amplitudes: &[f64]) -> BTreeSet<(MeshId, u32)> {
+pub fn moved(
+    ctx: &Context,
+    eval: &Evaluator,
+    fap: u8,
+    amplitudes: &[f64],
+) -> BTreeSet<(MeshId, u32)> {
     let mut out = BTreeSet::new();
     for &f in amplitudes {
         let faps = single(fap, f);
@@ -128,11 +142,16 @@ pub fn moved(ctx: &Context, eval: &Evaluator, fap: u8, amplitudes: &[f64]) -> BT
 /// Triangles that close an opening: every vertex on one of the two chains of a pair of contours
 /// (the upper and lower inner lip, the upper and lower lid), and some vertex on each. They are not
 /// skin, so fold-over counts leave them out.
-pub fn opening_triangles(ctx: &Context, mesh: MeshId, pairs: &[(&[FpId], &[FpId])]) -> BTreeSet<u32> {
+pub fn opening_triangles(
+    ctx: &Context,
+    mesh: MeshId,
+    pairs: &[(&[FpId], &[FpId])],
+) -> BTreeSet<u32> {
     let mut out = BTreeSet::new();
     let Some(g) = ctx.mesh(mesh) else { return out };
     for (a, b) in pairs {
-        let (Some(ca), Some(cb)) = (region::chain(ctx, mesh, a), region::chain(ctx, mesh, b)) else {
+        let (Some(ca), Some(cb)) = (region::chain(ctx, mesh, a), region::chain(ctx, mesh, b))
+        else {
             continue;
         };
         let sa: BTreeSet<u32> = ca.vertices.iter().copied().collect();
@@ -201,7 +220,9 @@ pub fn normal_flips(
 pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64) -> f64 {
     let mut worst: f64 = 0.0;
     for g in &ctx.meshes {
-        let Some(a) = after.get(g.id.0 as usize) else { continue };
+        let Some(a) = after.get(g.id.0 as usize) else {
+            continue;
+        };
         for (i, p) in a.iter().enumerate() {
             if *p == g.world[i] {
                 continue;
@@ -252,7 +273,9 @@ pub fn mirror_error(
     f: f64,
     scale: f64,
 ) -> f64 {
-    let Some(g) = ctx.mesh(mesh) else { return f64::INFINITY };
+    let Some(g) = ctx.mesh(mesh) else {
+        return f64::INFINITY;
+    };
     let off = |fap: u8| -> Vec<DVec3> {
         let pos = deform(ctx, eval, &single(fap, f));
         pos[mesh.0 as usize]
@@ -265,7 +288,9 @@ pub fn mirror_error(
     let r = off(right);
     let mut worst: f64 = 0.0;
     for (i, d) in l.iter().enumerate() {
-        let Some(&j) = map.get(i) else { return f64::INFINITY };
+        let Some(&j) = map.get(i) else {
+            return f64::INFINITY;
+        };
         let m = r[j as usize];
         let mirrored = DVec3::new(-m.x, m.y, m.z);
         worst = worst.max((*d - mirrored).length() / scale.abs());

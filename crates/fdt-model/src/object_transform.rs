@@ -2,7 +2,7 @@
 //! (FaceDefTransform): eyeball yaw/pitch 23–26 about the eyeball centre, eyeball thrust 27–28,
 //! pupil dilation 29–30 (scale of the pupil), head pitch/yaw/roll 48–50 about FP 7.1.
 //!
-//! (modelB's file.) A FaceDefTransform sets one field of one Transform to `def · F` (rotation:
+//! A FaceDefTransform sets one field of one Transform to `def · F` (rotation:
 //! axis and angle per unit) on top of the neutral value. Two consequences shape this module:
 //!
 //! * The rotation has to turn about the right pivot, so the Transform's `center` must sit at the
@@ -282,7 +282,10 @@ fn def_for(model: &FaceModel, n: u8, slot: &Slot) -> Result<FaceDefTransform, St
             let pts = object_world_points(&model.scene, &pupil.meshes);
             let diameter = pupil_diameter(&pts, f.x, f.y);
             if !(diameter > 0.0) {
-                return Err(format!("the `{}` object has no extent to scale", pupil.name));
+                return Err(format!(
+                    "the `{}` object has no extent to scale",
+                    pupil.name
+                ));
             }
             let per_unit = sign * unit / diameter;
             // Scale acts in the children's frame: find which local axes span the pupil's plane.
@@ -306,7 +309,9 @@ fn def_for(model: &FaceModel, n: u8, slot: &Slot) -> Result<FaceDefTransform, St
             if aligned {
                 // The local axes that map onto the face's scale axes get the scale.
                 for a in &axes {
-                    let w = (linv * face_axis(*a)).try_normalize().unwrap_or(DVec3::ZERO);
+                    let w = (linv * face_axis(*a))
+                        .try_normalize()
+                        .unwrap_or(DVec3::ZERO);
                     let k = w.abs().max_position();
                     s[k] = per_unit as f32;
                 }
@@ -407,7 +412,10 @@ fn new_pivot_over(
         center.z,
         wraps
             .iter()
-            .map(|w| format!("`{}`", scene.node(*w).name.as_deref().unwrap_or("(unnamed)")))
+            .map(|w| format!(
+                "`{}`",
+                scene.node(*w).name.as_deref().unwrap_or("(unnamed)")
+            ))
             .collect::<Vec<_>>()
             .join(", ")
     ));
@@ -456,7 +464,8 @@ fn pupil_slot(
     }
     let centre = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
     let tol = 0.05 * pupil_diameter(&pts, model.frame.x, model.frame.y);
-    if let Some(s) = suitable_scale_transform(&model.scene, pupil.node, &pupil.meshes, centre, tol) {
+    if let Some(s) = suitable_scale_transform(&model.scene, pupil.node, &pupil.meshes, centre, tol)
+    {
         return Ok(s);
     }
     Ok(new_pivot(
@@ -520,16 +529,23 @@ fn head_slots(
             .to_string()
     })?;
     let scene = &model.scene;
-    let head: Vec<NodeId> = model
-        .roles
-        .iter()
-        .filter(|(r, _)| **r != Role::Shoulders)
-        .map(|(_, o)| o.node)
-        .collect();
     let body: Vec<NodeId> = model
         .role(&Role::Shoulders)
         .map(|o| vec![o.node])
         .unwrap_or_default();
+    // Everything but the body: objects at or below the shoulders (a neck, a jacket) and objects
+    // holding the shoulders stay still.
+    let head: Vec<NodeId> = model
+        .roles
+        .iter()
+        .filter(|(r, o)| {
+            **r != Role::Shoulders
+                && !body.iter().any(|b| {
+                    is_ancestor_or_self(scene, *b, o.node) || is_ancestor_or_self(scene, o.node, *b)
+                })
+        })
+        .map(|(_, o)| o.node)
+        .collect();
     if head.is_empty() {
         return Err("the model has no objects".to_string());
     }
@@ -615,7 +631,9 @@ pub fn sibling_cover(scene: &Scene, nodes: &[NodeId]) -> Vec<NodeId> {
     let paths: Vec<Vec<NodeId>> = nodes.iter().map(|n| path_to_root(scene, *n)).collect();
     let mut depth = 0;
     loop {
-        let Some(first) = paths[0].get(depth) else { break };
+        let Some(first) = paths[0].get(depth) else {
+            break;
+        };
         if paths.iter().all(|p| p.get(depth) == Some(first)) {
             depth += 1;
         } else {

@@ -1,7 +1,7 @@
 //! Pivots of rigid movements: eyeball centres from fitted spheres, and the pivot Transforms the
 //! compiled scene gets where the input has no Transform with the right centre.
 //!
-//! (modelB's file. The compile dispatcher calls [`eyeball_pivot`] and collects the
+//! (The compile dispatcher calls [`eyeball_pivot`] and collects the
 //! [`PivotTransform`]s the object-transform modeler asks for; the writers apply them with
 //! [`insert_pivots`].)
 //!
@@ -179,10 +179,7 @@ pub fn fit_sphere_robust(points: &[DVec3]) -> Result<Sphere, FitError> {
 }
 
 fn rms(points: &[DVec3], c: DVec3, r: f64) -> f64 {
-    let sum: f64 = points
-        .iter()
-        .map(|p| ((*p - c).length() - r).powi(2))
-        .sum();
+    let sum: f64 = points.iter().map(|p| ((*p - c).length() - r).powi(2)).sum();
     (sum / points.len().max(1) as f64).sqrt()
 }
 
@@ -367,9 +364,8 @@ pub fn eyelid_sphere(model: &FaceModel, side: Side) -> Result<EyePivot, PivotErr
     let es0 = model.fapu.es * 1024.0;
     let prior_r = EYEBALL_RADIUS_PER_ES0 * es0;
     let fitted = fit_sphere_algebraic(&pts).map(|s| refine_sphere(&pts, s, false));
-    let plausible = |s: &Sphere| {
-        prior_r <= 0.0 || (s.radius > 0.6 * prior_r && s.radius < 1.8 * prior_r)
-    };
+    let plausible =
+        |s: &Sphere| prior_r <= 0.0 || (s.radius > 0.6 * prior_r && s.radius < 1.8 * prior_r);
     match fitted {
         Ok(s) if plausible(&s) => Ok(EyePivot {
             side,

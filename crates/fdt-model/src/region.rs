@@ -273,7 +273,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<Region, NotImple
         .ok_or_else(|| NotImplemented::new("its objects have no vertices"))?;
     match &entry.region {
         Some(spec) => build_bounded(ctx, fap, entry, spec, fp, fp_world, fp_vertex, &meshes),
-        None => Ok(build_whole(ctx, fap, entry, fp, fp_world, fp_vertex, &meshes)),
+        None => Ok(build_whole(
+            ctx, fap, entry, fp, fp_world, fp_vertex, &meshes,
+        )),
     }
 }
 
@@ -296,7 +298,9 @@ fn build_whole(
                 1.0
             } else {
                 match entry.weight {
-                    WeightFn::Radial { radius } => weights::radial(p.distance(fp_world), radius * unit),
+                    WeightFn::Radial { radius } => {
+                        weights::radial(p.distance(fp_world), radius * unit)
+                    }
                     _ => 1.0,
                 }
             };
@@ -363,7 +367,10 @@ fn build_bounded(
     if !inside_polygon(&poly, fp_face.truncate()) {
         return Err(NotImplemented::new(format!(
             "feature point {fp} lies outside its region polygon {} on this model; override `faps.{fap}.region.bounds` or `margin`",
-            used.iter().map(|b| b.to_string()).collect::<Vec<_>>().join("–")
+            used.iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join("–")
         )));
     }
     let home = fp_vertex.0;
@@ -505,7 +512,11 @@ mod tests {
             mesh: MeshId(0),
             fps: vec![],
             vertices: vec![0, 1, 2],
-            polyline: vec![DVec2::new(-1.0, 0.0), DVec2::new(0.0, -1.0), DVec2::new(1.0, 0.0)],
+            polyline: vec![
+                DVec2::new(-1.0, 0.0),
+                DVec2::new(0.0, -1.0),
+                DVec2::new(1.0, 0.0),
+            ],
         };
         assert_eq!(c.x_span(), (-1.0, 1.0));
         assert_eq!(c.y_at(0.5, 0.0), Some(-0.5));

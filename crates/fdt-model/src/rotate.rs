@@ -1,7 +1,7 @@
 //! The rotation modeler: eyelids (FAPs 19–22) about the horizontal axis through the eyeball
 //! centre, the jaw (FAP 3) about the axis through the jaw corners 2.13–2.14.
 //!
-//! (modelB's file.) A rotation FAP is specified by its FP's motion: the FP moves by F·FAPU along
+//! A rotation FAP is specified by its FP's motion: the FP moves by F·FAPU along
 //! the FAP's direction (down for an upper lid and the chin, up for a lower lid). The FP lies on a
 //! circle about the axis, so that displacement fixes the angle exactly ([`AngleLaw`]); every other
 //! vertex of the group turns by its weight times that angle. The true path of a vertex is an arc,
@@ -398,9 +398,21 @@ pub fn build(
                         notes.push(format!(
                             "FAP {fap}: eyeball centre placed {depth} IRISD0 behind the centroid of the eye FPs"
                         ));
-                        build_with(model, fap, entry, skin, fp, c, face_axis(spec.axis), None, notes)
+                        build_with(
+                            model,
+                            fap,
+                            entry,
+                            skin,
+                            fp,
+                            c,
+                            face_axis(spec.axis),
+                            None,
+                            notes,
+                        )
                     }
-                    _ => Err(format!("FAP {fap}: no eyeball sphere to turn the lid about")),
+                    _ => Err(format!(
+                        "FAP {fap}: no eyeball sphere to turn the lid about"
+                    )),
                 };
             };
             let clear = matches!(e.source, PivotSource2::EyeMesh { .. }).then_some(e.sphere);
@@ -440,8 +452,42 @@ fn build_with(
     let dir = f.dir_to_world(dir_face);
     let unit = model.fapu.get(entry.fapu);
     let law = AngleLaw::new(origin, axis, fp, dir, unit).ok_or_else(|| {
-        format!("FAP {fap}: the FP lies on the rotation axis, or its arc cannot move it {dir_face:?}")
+        format!(
+            "FAP {fap}: the FP lies on the rotation axis, or its arc cannot move it {dir_face:?}"
+        )
     })?;
+    // The FP must be able to travel a fair part of the range along its arc; an axis straight
+    // above or below it (jaw corners placed on the front of a flat face) cannot move it so.
+    let reach = law.reachable();
+    let range = entry.range;
+    let short = |r: i32, reach: f64| r != 0 && reach / f64::from(r) < 0.25;
+    if short(range[1], reach.1) || short(range[0], reach.0) {
+        let off = fp - origin;
+        let perp = off - axis.normalize() * off.dot(axis.normalize());
+        return Err(format!(
+            "FAP {fap}: turning about its axis cannot move the FP {} over its range [{}, {}] \
+             (it would stop between F = {:.0} and {:.0}): the FP is {:.3} {} the axis and {:.3} {} it; \
+             the axis must lie behind the FP (for the jaw, 2.13 and 2.14 are the jaw angles below \
+             the ears, well behind the chin)",
+            standard().fap(fap).map_or("", |d| d.direction.word()),
+            range[0],
+            range[1],
+            reach.0.clamp(f64::from(range[0]), 0.0),
+            reach.1.clamp(0.0, f64::from(range[1])),
+            perp.dot(f.z).abs(),
+            if perp.dot(f.z) >= 0.0 {
+                "in front of"
+            } else {
+                "behind"
+            },
+            perp.dot(f.y).abs(),
+            if perp.dot(f.y) >= 0.0 {
+                "above"
+            } else {
+                "below"
+            },
+        ));
+    }
     let scene = &model.scene;
     let mut group: Vec<GroupVertex> = Vec::new();
     let push = |mesh: MeshId, vertex: u32, weight: f64, group: &mut Vec<GroupVertex>| {
@@ -464,8 +510,43 @@ fn build_with(
             max_error,
         });
     };
+    // Skin on the far side of the axis from the FP (the back of the head, behind the jaw
+    // hinge) would swing the opposite way: it fades out as its offset from the axis turns away
+    // from the FP's, and stays still beyond a right angle.
+    let unit_axis = axis.normalize();
+    let perp = |p: DVec3| {
+        let o = p - origin;
+        o - unit_axis * o.dot(unit_axis)
+    };
+    let fp_dir = perp(fp).normalize_or_zero();
+    let mut behind = 0usize;
     for v in skin {
-        push(v.mesh, v.vertex, v.weight, &mut group);
+        let Some(p) = scene
+            .meshes
+            .get(v.mesh.0 as usize)
+            .and_then(|m| m.positions.get(v.vertex as usize))
+        else {
+            continue;
+        };
+        let world = scene.mesh_world_matrix(v.mesh).transform_point3(*p);
+        let c = perp(world).normalize_or_zero().dot(fp_dir);
+        let side = if c >= 0.5 {
+            1.0
+        } else if c <= 0.0 {
+            0.0
+        } else {
+            let t = c / 0.5;
+            t * t * (3.0 - 2.0 * t)
+        };
+        if side < 1.0 && v.weight > 0.0 {
+            behind += 1;
+        }
+        push(v.mesh, v.vertex, v.weight * side, &mut group);
+    }
+    if behind > 0 {
+        notes.push(format!(
+            "FAP {fap}: {behind} region vertices lie more than 60° round the axis from the FP (behind the hinge); their weight fades to 0 there"
+        ));
     }
     let spec = entry.rotate.as_ref();
     let mut rigid_meshes: Vec<MeshId> = Vec::new();
@@ -478,7 +559,10 @@ fn build_with(
         }
     }
     for m in &rigid_meshes {
-        let n = scene.meshes.get(m.0 as usize).map_or(0, |x| x.positions.len());
+        let n = scene
+            .meshes
+            .get(m.0 as usize)
+            .map_or(0, |x| x.positions.len());
         for v in 0..n as u32 {
             push(*m, v, 1.0, &mut group);
         }
@@ -543,8 +627,6 @@ fn build_with(
         law,
         group,
     };
-    let range = entry.range;
-    let reach = law.reachable();
     let extent = range[0].unsigned_abs().max(range[1].unsigned_abs()) as f64 * unit;
     let tolerance = entry.tolerance * extent;
     let mut b = choose_borders_with_reach(&rotation, range, tolerance, reach);

@@ -36,6 +36,8 @@ pub struct Path {
     pub breaks: Vec<(f64, f64)>,
     /// True when the path left the mesh and was continued on a facet plane.
     pub left_surface: bool,
+    /// How often the path passed a fold of the frontal view onto another sheet.
+    pub sheets: usize,
 }
 
 impl Path {
@@ -135,12 +137,14 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
     let min_step = 1e-9 * scale;
     let mut breaks = vec![(0.0, start.z)];
     let mut left_surface = false;
+    let mut sheets = 0;
     let probe = (1e-7 * scale).min(g_end * 1e-3).max(min_step);
     let Some((mut tri, _)) = locate_near(g, None, p0 + d * probe, start.z, jump) else {
         breaks.push((f_end, start.z));
         return Path {
             breaks,
             left_surface: true,
+            sheets: 0,
         };
     };
     let mut gg = 0.0;
@@ -156,13 +160,28 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
             breaks.push((to_f(exit), ze));
         }
         let step = (exit.abs() * 1e-9).max(min_step);
-        match locate_near(g, Some(tri), p0 + d * (exit + step), ze, jump) {
+        let probe = p0 + d * (exit + step);
+        match locate_near(g, Some(tri), probe, ze, jump) {
             Some((t, _)) if t != tri => {
                 tri = t;
                 gg = exit.max(gg);
+                continue;
             }
-            _ => {
-                // Off the mesh (or stuck on an edge-on facet): continue on this facet's plane.
+            _ => {}
+        }
+        // The sheet ends here in the frontal view (a fold, such as the underside of a lip):
+        // the point goes on to the nearest other sheet below or above it.
+        match s.locate(probe, ze, |t| t != tri) {
+            Some(h) => {
+                let g2 = (exit + step.max(unit * 1e-3)).min(g_end);
+                let z2 = s.plane_z(h.triangle, p0 + d * g2, 1.0).map_or(h.z, |r| r.0);
+                breaks.push((to_f(g2), z2));
+                sheets += 1;
+                tri = h.triangle;
+                gg = g2;
+            }
+            None => {
+                // Off the mesh: continue on this facet's plane.
                 left_surface = true;
                 let z = s.plane_z(tri, p0 + d * g_end, 1.0).map_or(ze, |r| r.0);
                 breaks.push((f_end, z));
@@ -177,28 +196,40 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
     Path {
         breaks,
         left_surface,
+        sheets,
     }
 }
 
 /// The FP path over the whole range: the negative walk reversed, then the positive walk.
-pub fn fp_path(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, range: [i32; 2], scale: f64) -> Path {
+pub fn fp_path(
+    g: &MeshGeom,
+    start: DVec3,
+    dir: DVec2,
+    unit: f64,
+    range: [i32; 2],
+    scale: f64,
+) -> Path {
     let mut breaks = Vec::new();
     let mut left = false;
+    let mut sheets = 0;
     if range[0] < 0 {
         let n = walk(g, start, dir, unit, f64::from(range[0]), scale);
         left |= n.left_surface;
+        sheets += n.sheets;
         breaks.extend(n.breaks.iter().rev().filter(|b| b.0 != 0.0));
     }
     breaks.push((0.0, start.z));
     if range[1] > 0 {
         let p = walk(g, start, dir, unit, f64::from(range[1]), scale);
         left |= p.left_surface;
+        sheets += p.sheets;
         breaks.extend(p.breaks.iter().filter(|b| b.0 != 0.0));
     }
     breaks.dedup_by(|a, b| a.0 == b.0);
     Path {
         breaks,
         left_surface: left,
+        sheets,
     }
 }
 
@@ -235,10 +266,13 @@ pub fn choose_borders(path: &Path, range: [i32; 2], tol: f64, unit: f64, floor: 
             for &c in cands.iter().filter(|c| c.abs() > cur.abs()) {
                 let zn = path.z(f64::from(c));
                 let (a, b) = (f64::from(cur), f64::from(c));
-                let ok = inner.iter().filter(|x| x.0.abs() > a.abs() && x.0.abs() < b.abs()).all(|x| {
-                    let lin = zc + (zn - zc) * (x.0 - a) / (b - a);
-                    (lin - x.1).abs() <= tol * x.0.abs() * unit + floor
-                });
+                let ok = inner
+                    .iter()
+                    .filter(|x| x.0.abs() > a.abs() && x.0.abs() < b.abs())
+                    .all(|x| {
+                        let lin = zc + (zn - zc) * (x.0 - a) / (b - a);
+                        (lin - x.1).abs() <= tol * x.0.abs() * unit + floor
+                    });
                 if ok {
                     pick = Some(c);
                 } else if pick.is_some() {
@@ -280,7 +314,12 @@ fn localise(
     jump: f64,
 ) -> (f64, Option<u32>) {
     let p = q.truncate() + dir * (w * f * unit);
-    match locate_near(g, from.1, p, from.0, jump) {
+    let found = locate_near(g, from.1, p, from.0, jump).or_else(|| {
+        g.surface()
+            .locate(p, from.0, |_| true)
+            .map(|h| (h.triangle, h.z))
+    });
+    match found {
         Some((t, z)) => (z, Some(t)),
         None => match from.1 {
             Some(t) => (
@@ -320,13 +359,31 @@ fn sample(
             }
             let mut state = (q.z, None);
             for k in z0 + 1..borders.len() {
-                state = localise(g, q, v.weight, dir, unit, f64::from(borders[k]), state, jump);
+                state = localise(
+                    g,
+                    q,
+                    v.weight,
+                    dir,
+                    unit,
+                    f64::from(borders[k]),
+                    state,
+                    jump,
+                );
                 z[k] = state.0;
                 tri[k] = state.1;
             }
             let mut state = (q.z, None);
             for k in (0..z0).rev() {
-                state = localise(g, q, v.weight, dir, unit, f64::from(borders[k]), state, jump);
+                state = localise(
+                    g,
+                    q,
+                    v.weight,
+                    dir,
+                    unit,
+                    f64::from(borders[k]),
+                    state,
+                    jump,
+                );
                 z[k] = state.0;
                 tri[k] = state.1;
             }
@@ -404,8 +461,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                         (t.z[inner], t.tri[inner]),
                         jump,
                     );
-                    let lin = t.z[k] + (t.z[k + 1] - t.z[k]) * f64::from(mid - a) / f64::from(b - a);
-                    (lin - zt).abs() > entry.tolerance * v.weight * f64::from(mid.abs()) * unit + floor
+                    let lin =
+                        t.z[k] + (t.z[k + 1] - t.z[k]) * f64::from(mid - a) / f64::from(b - a);
+                    (lin - zt).abs()
+                        > entry.tolerance * v.weight * f64::from(mid.abs()) * unit + floor
                 });
                 if bad {
                     split.push(mid);
@@ -444,7 +503,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let mut paths = Vec::with_capacity(verts.len());
         for (v, t) in verts.iter().zip(&tracks) {
             let q = g.face[v.vertex as usize];
-            let w = if fp.is_some_and(|(x, _)| x == v.vertex) { 1.0 } else { v.weight };
+            let w = if fp.is_some_and(|(x, _)| x == v.vertex) {
+                1.0
+            } else {
+                v.weight
+            };
             let disp: Vec<DVec3> = borders
                 .iter()
                 .zip(&t.z)
@@ -483,6 +546,12 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         borders.len(),
         entry.tolerance
     ));
+    if path.sheets > 0 {
+        notes.push(format!(
+            "the FP's path passes {} fold(s) of the frontal view onto the next sheet of the skin",
+            path.sheets
+        ));
+    }
     if path.left_surface {
         notes.push(
             "the FP's path leaves the mesh within the range; it continues on the last facet's plane".to_string(),

@@ -214,7 +214,13 @@ mod tests {
 
     #[test]
     fn coincident_vertices_are_neighbours() {
-        let p = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::X, DVec3::new(1.0, 1.0, 0.0)];
+        let p = vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::Y,
+            DVec3::X,
+            DVec3::new(1.0, 1.0, 0.0),
+        ];
         let t = vec![[0, 1, 2], [3, 4, 2]];
         let topo = Topology::new(&p, &t);
         assert!(topo.neighbours(1).contains(&3));

@@ -75,7 +75,8 @@ pub fn parabola(p: [DVec2; 3]) -> Option<[f64; 3]> {
     }
     let c2 = (c.x * (b.y - a.y) + b.x * (a.y - c.y) + a.x * (c.y - b.y)) / d;
     let c1 = (c.x * c.x * (a.y - b.y) + b.x * b.x * (c.y - a.y) + a.x * a.x * (b.y - c.y)) / d;
-    let c0 = (b.x * c.x * (b.x - c.x) * a.y + c.x * a.x * (c.x - a.x) * b.y
+    let c0 = (b.x * c.x * (b.x - c.x) * a.y
+        + c.x * a.x * (c.x - a.x) * b.y
         + a.x * b.x * (a.x - b.x) * c.y)
         / d;
     Some([c0, c1, c2])
@@ -118,8 +119,10 @@ impl<'p> WeightField<'p> {
                 .fp
                 .and_then(brow_fps)
                 .and_then(|ids| {
-                    let pts: Option<Vec<DVec2>> =
-                        ids.iter().map(|&i| ctx.fp_face(i).map(|p| p.truncate())).collect();
+                    let pts: Option<Vec<DVec2>> = ids
+                        .iter()
+                        .map(|&i| ctx.fp_face(i).map(|p| p.truncate()))
+                        .collect();
                     let pts = pts?;
                     parabola([pts[0], pts[1], pts[2]])
                 })
@@ -149,7 +152,9 @@ impl<'p> WeightField<'p> {
 
     fn attenuation(&self) -> Attenuation {
         match &self.func {
-            WeightFn::Quadratic { a } | WeightFn::Exponential { a, .. } | WeightFn::Eyebrow { a, .. } => *a,
+            WeightFn::Quadratic { a }
+            | WeightFn::Exponential { a, .. }
+            | WeightFn::Eyebrow { a, .. } => *a,
             _ => Attenuation::default(),
         }
     }
@@ -161,7 +166,11 @@ impl<'p> WeightField<'p> {
         match bound_along(self.poly, p, axis, sign) {
             Some(b) => {
                 let den = b - from;
-                let t = if den.abs() < 1e-15 { 0.0 } else { (b - p[axis]) / den };
+                let t = if den.abs() < 1e-15 {
+                    0.0
+                } else {
+                    (b - p[axis]) / den
+                };
                 (t.clamp(0.0, 1.0), sign)
             }
             None => (0.0, sign),
@@ -244,7 +253,12 @@ mod tests {
 
     #[test]
     fn parabola_through_three_points() {
-        let c = parabola([DVec2::new(-1.0, 1.0), DVec2::new(0.0, 0.0), DVec2::new(2.0, 4.0)]).unwrap();
+        let c = parabola([
+            DVec2::new(-1.0, 1.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(2.0, 4.0),
+        ])
+        .unwrap();
         for (x, y) in [(-1.0, 1.0), (0.0, 0.0), (2.0, 4.0)] {
             assert!((c[0] + c[1] * x + c[2] * x * x - y).abs() < 1e-12);
         }

@@ -4,7 +4,9 @@
 
 use fdt_model::high_level::{FULL, compile, integer_borders};
 use fdt_semantics::standard::HighLevelDef;
-use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table};
+use fdt_table::{
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table,
+};
 
 fn mesh(target: &str, borders: Vec<i32>, indices: Vec<u32>, d: Vec<[f32; 3]>) -> FaceDefMesh {
     FaceDefMesh {
@@ -96,7 +98,6 @@ fn def(number: u8, faps: Vec<(u8, i32)>) -> HighLevelDef {
         phonemes: vec![],
         examples: vec![],
         faps,
-        sources: vec![],
     }
 }
 
@@ -120,13 +121,19 @@ fn combination_matches_the_low_level_sum_at_every_intensity() {
     assert_eq!(skin.indices, vec![0, 2, 3]);
     assert_eq!(skin.borders[0], 0);
     assert_eq!(*skin.borders.last().unwrap(), FULL);
-    assert!(skin.borders.len() > 2, "the kinks need interior borders: {:?}", skin.borders);
+    assert!(
+        skin.borders.len() > 2,
+        "the kinks need interior borders: {:?}",
+        skin.borders
+    );
     let max = {
         let full = eval(&low.tables[0].meshes, "Skin", &|_| 900.0);
         let full5 = eval(&low.tables[1].meshes, "Skin", &|_| -450.0);
         full.iter()
             .zip(&full5)
-            .map(|(a, b)| ((a[0] + b[0]).powi(2) + (a[1] + b[1]).powi(2) + (a[2] + b[2]).powi(2)).sqrt())
+            .map(|(a, b)| {
+                ((a[0] + b[0]).powi(2) + (a[1] + b[1]).powi(2) + (a[2] + b[2]).powi(2)).sqrt()
+            })
             .fold(0.0, f64::max)
     };
     for s in 0..=FULL {
@@ -144,7 +151,11 @@ fn combination_matches_the_low_level_sum_at_every_intensity() {
         }
     }
     // The eye's rotation is scaled by a/63 per unit of intensity.
-    let eye = t.transforms.iter().find(|x| x.target == "LeftEye_yaw").unwrap();
+    let eye = t
+        .transforms
+        .iter()
+        .find(|x| x.target == "LeftEye_yaw")
+        .unwrap();
     assert!((f64::from(eye.rotation[3]) - 1e-5 * 100.0).abs() < 1e-9);
     assert_eq!(&eye.rotation[..3], &[0.0, 1.0, 0.0]);
 }
@@ -155,7 +166,14 @@ fn a_linear_combination_needs_no_interior_border() {
     // FAP 5 at +300 stays within its first positive interval: the sum is linear.
     let out = compile(&low, &[def(2, vec![(5, 300)])], 1, 0.001);
     let t = &out.tables[0];
-    assert_eq!(t.meshes.iter().find(|m| m.target == "Skin").unwrap().borders, vec![0, 63]);
+    assert_eq!(
+        t.meshes
+            .iter()
+            .find(|m| m.target == "Skin")
+            .unwrap()
+            .borders,
+        vec![0, 63]
+    );
     let teeth = t.meshes.iter().find(|m| m.target == "Teeth").unwrap();
     assert_eq!(teeth.indices, vec![7]);
     let d = teeth.displacements[0][1];
@@ -173,7 +191,11 @@ fn missing_faps_are_noted_and_neutral_is_skipped() {
     );
     assert_eq!(out.tables.len(), 1);
     assert_eq!(out.tables[0].high_level_select, 3);
-    assert!(out.notes.iter().any(|n| n.contains("31, 32")), "{:?}", out.notes);
+    assert!(
+        out.notes.iter().any(|n| n.contains("31, 32")),
+        "{:?}",
+        out.notes
+    );
     // A definition whose FAPs all miss makes no table.
     let out = compile(&low, &[def(5, vec![(31, 50)])], 2, 0.005);
     assert!(out.tables.is_empty());
@@ -195,11 +217,24 @@ fn rotations_of_one_node_add_about_the_same_axis() {
             translation: [0.0; 3],
         }],
     });
-    let out = compile(&low, &[def(1, vec![(23, 630), (24, 630), (49, -63)])], 1, 0.005);
+    let out = compile(
+        &low,
+        &[def(1, vec![(23, 630), (24, 630), (49, -63)])],
+        1,
+        0.005,
+    );
     let t = &out.tables[0];
-    let eye = t.transforms.iter().find(|x| x.target == "LeftEye_yaw").unwrap();
+    let eye = t
+        .transforms
+        .iter()
+        .find(|x| x.target == "LeftEye_yaw")
+        .unwrap();
     assert!((f64::from(eye.rotation[3]) - 3e-5 * 10.0).abs() < 1e-9);
-    let head = t.transforms.iter().find(|x| x.target == "Head_yaw").unwrap();
+    let head = t
+        .transforms
+        .iter()
+        .find(|x| x.target == "Head_yaw")
+        .unwrap();
     assert!((f64::from(head.rotation[3]) + 1e-5).abs() < 1e-12);
 }
 

@@ -63,8 +63,16 @@ fn eyeball_centre_is_fitted_to_the_eye_mesh() {
         let h = head(transforms);
         for (side, s) in [(Side::Left, 1.0), (Side::Right, -1.0)] {
             let e = eyeball_pivot(&h.model, side).unwrap();
-            assert!(matches!(e.source, PivotSource::EyeMesh { .. }), "{:?}", e.source);
-            assert!((e.sphere.centre - eye_centre(s)).length() < 1e-6, "{:?}", e.sphere);
+            assert!(
+                matches!(e.source, PivotSource::EyeMesh { .. }),
+                "{:?}",
+                e.source
+            );
+            assert!(
+                (e.sphere.centre - eye_centre(s)).length() < 1e-6,
+                "{:?}",
+                e.sphere
+            );
             assert!((e.sphere.radius - EYE_R).abs() < 1e-6);
         }
     }
@@ -79,8 +87,14 @@ fn upper_lid_fp_moves_down_by_f_irisd_within_one_percent() {
     let target = h.model.scene.mesh_label(h.skin);
     let irisd = h.model.fapu.irisd;
     let (lo, hi) = out.reachable;
-    assert!(hi > 1080.0, "closing is reachable over the whole range: {hi}");
-    assert!(lo < -300.0 && lo > -1080.0, "opening ends at the top of the arc: {lo}");
+    assert!(
+        hi > 1080.0,
+        "closing is reachable over the whole range: {hi}"
+    );
+    assert!(
+        lo < -300.0 && lo > -1080.0,
+        "opening ends at the top of the arc: {lo}"
+    );
     let mut checked = 0;
     for f in (-1080..=1080).step_by(20) {
         let f = f64::from(f);
@@ -98,7 +112,11 @@ fn upper_lid_fp_moves_down_by_f_irisd_within_one_percent() {
     }
     assert!(checked > 80);
     // Beyond the top of its arc the lid stays there (a note says so).
-    assert!(out.notes.iter().any(|n| n.contains("only between")), "{:?}", out.notes);
+    assert!(
+        out.notes.iter().any(|n| n.contains("only between")),
+        "{:?}",
+        out.notes
+    );
 }
 
 #[test]
@@ -114,7 +132,11 @@ fn lower_lid_fp_moves_up() {
         }
         let o = offsets(&out.meshes, &target, n, f)[v];
         let want = f * h.model.fapu.irisd;
-        assert!((o.y - want).abs() <= 0.01 * want.abs(), "F = {f}: {} vs {want}", o.y);
+        assert!(
+            (o.y - want).abs() <= 0.01 * want.abs(),
+            "F = {f}: {} vs {want}",
+            o.y
+        );
     }
 }
 
@@ -126,15 +148,29 @@ fn lid_stays_outside_the_eyeball_and_table_follows_the_arc() {
     let n = h.model.scene.mesh(h.skin).positions.len();
     let target = h.model.scene.mesh_label(h.skin);
     let neutral = &h.model.scene.mesh(h.skin).positions;
-    assert!(out.borders.contains(&0) && out.borders.len() >= 4, "{:?}", out.borders);
-    assert!(out.max_error <= out.tolerance, "{:?} {} {}", out.borders, out.max_error, out.tolerance);
+    assert!(
+        out.borders.contains(&0) && out.borders.len() >= 4,
+        "{:?}",
+        out.borders
+    );
+    assert!(
+        out.max_error <= out.tolerance,
+        "{:?} {} {}",
+        out.borders,
+        out.max_error,
+        out.tolerance
+    );
     for f in (-1080..=1080).step_by(7) {
         let f = f64::from(f);
         let o = offsets(&out.meshes, &target, n, f);
         for (i, g) in out.rotation.group.iter().enumerate() {
             let p = neutral[g.vertex as usize] + o[g.vertex as usize];
             let r = (p - eye.sphere.centre).length();
-            assert!(r > eye.sphere.radius, "F = {f}: vertex {} inside the eyeball ({r})", g.vertex);
+            assert!(
+                r > eye.sphere.radius,
+                "F = {f}: vertex {} inside the eyeball ({r})",
+                g.vertex
+            );
             let truth = out.rotation.position(i, f);
             let err = (p - truth).length();
             assert!(
@@ -189,7 +225,11 @@ fn model_without_eyes_uses_a_sphere_fitted_to_the_eyelid_region() {
     h.model.roles.remove(&fdt_semantics::Role::LeftEye);
     h.model.roles.remove(&fdt_semantics::Role::LeftPupil);
     let e = eyeball_pivot(&h.model, Side::Left).unwrap();
-    assert!(matches!(e.source, PivotSource::EyelidRegion { .. }), "{:?}", e.source);
+    assert!(
+        matches!(e.source, PivotSource::EyelidRegion { .. }),
+        "{:?}",
+        e.source
+    );
     // The lids lie on a sphere of radius LID_R about the eyeball centre; the region fit finds
     // a centre near it (the patch includes some socket skin, so not exactly).
     assert!(
@@ -213,6 +253,10 @@ fn model_without_eyes_uses_a_sphere_fitted_to_the_eyelid_region() {
     for f in [100.0, 500.0, 1000.0] {
         let o = offsets(&out.meshes, &target, n, f)[v];
         let want = -f * h.model.fapu.irisd;
-        assert!((o.y - want).abs() <= 0.01 * want.abs(), "F = {f}: {} vs {want}", o.y);
+        assert!(
+            (o.y - want).abs() <= 0.01 * want.abs(),
+            "F = {f}: {} vs {want}",
+            o.y
+        );
     }
 }

@@ -49,7 +49,11 @@ fn world(h: &Head, mesh: fdt_scene::MeshId, out: &RotateOutput, f: f64) -> Vec<D
 fn chin_moves_down_by_f_mns_within_one_percent() {
     let h = head(true);
     let out = jaw(&h);
-    assert_eq!(out.borders[0], 0, "open_jaw is unidirectional: {:?}", out.borders);
+    assert_eq!(
+        out.borders[0], 0,
+        "open_jaw is unidirectional: {:?}",
+        out.borders
+    );
     assert_eq!(*out.borders.last().unwrap(), 1080);
     let v = match h.model.feature_points[&FpId::new(2, 1)].source {
         fdt_semantics::FpSource::Vertex { vertex, .. } => vertex as usize,
@@ -60,7 +64,11 @@ fn chin_moves_down_by_f_mns_within_one_percent() {
         let p = world(&h, h.skin, &out, f)[v];
         let d = p - h.model.scene.mesh(h.skin).positions[v];
         let want = -f * h.model.fapu.mns;
-        assert!((d.y - want).abs() <= 0.01 * want.abs(), "F = {f}: {} vs {want}", d.y);
+        assert!(
+            (d.y - want).abs() <= 0.01 * want.abs(),
+            "F = {f}: {} vs {want}",
+            d.y
+        );
         // Turning about an axis behind the chin also draws it back.
         assert!(d.z < 0.0);
     }
@@ -80,7 +88,11 @@ fn teeth_and_tongue_turn_rigidly_with_the_chin() {
         .collect();
     let teeth_n = h.model.scene.mesh(h.teeth).positions.len();
     let tongue_n = h.model.scene.mesh(h.tongue).positions.len();
-    assert_eq!(rigid.len(), teeth_n + tongue_n, "every tooth and tongue vertex turns");
+    assert_eq!(
+        rigid.len(),
+        teeth_n + tongue_n,
+        "every tooth and tongue vertex turns"
+    );
     assert!(rigid.iter().all(|i| out.rotation.group[*i].weight == 1.0));
     for f in [135.0, 500.0, 1080.0] {
         // The exact motion is a rigid rotation: pairwise distances kept to 1e-9 (relative).
@@ -90,7 +102,10 @@ fn teeth_and_tongue_turn_rigidly_with_the_chin() {
             for b in (a + 1..p.len()).step_by(11) {
                 let d0 = (p0[a] - p0[b]).length();
                 let d1 = (p[a] - p[b]).length();
-                assert!((d1 - d0).abs() <= 1e-9 * d0.max(1.0), "F = {f}: {d0} -> {d1}");
+                assert!(
+                    (d1 - d0).abs() <= 1e-9 * d0.max(1.0),
+                    "F = {f}: {d0} -> {d1}"
+                );
             }
         }
         // Teeth and chin turn by the same angle: the angle of any tooth vertex about the axis.
@@ -115,7 +130,11 @@ fn teeth_and_tongue_turn_rigidly_with_the_chin() {
                 continue;
             };
             let err = (got - out.rotation.position(i, f)).length();
-            assert!(err <= out.tolerance * 1.001 + 1e-5, "F = {f}: {err} > {}", out.tolerance);
+            assert!(
+                err <= out.tolerance * 1.001 + 1e-5,
+                "F = {f}: {err} > {}",
+                out.tolerance
+            );
         }
     }
 }
@@ -141,7 +160,10 @@ fn lower_cavity_follows_and_upper_cavity_stays() {
             lower_moved += 1;
         }
     }
-    assert!(lower_moved > 10 && upper_kept > 10, "{lower_moved} {upper_kept}");
+    assert!(
+        lower_moved > 10 && upper_kept > 10,
+        "{lower_moved} {upper_kept}"
+    );
 }
 
 #[test]
@@ -153,7 +175,10 @@ fn nothing_pierces_the_upper_lip() {
         .triangles
         .iter()
         .map(|t| t.map(|v| skin.positions[v as usize]))
-        .filter(|t| t.iter().all(|p| p.y >= -4.0 - 1e-9 && p.y <= -3.0 && p.x.abs() < 2.5))
+        .filter(|t| {
+            t.iter()
+                .all(|p| p.y >= -4.0 - 1e-9 && p.y <= -3.0 && p.x.abs() < 2.5)
+        })
         .collect();
     assert!(upper_lip.len() > 50);
     let steps: Vec<f64> = (0..=24).map(|k| 45.0 * f64::from(k)).collect();
@@ -172,7 +197,10 @@ fn nothing_pierces_the_upper_lip() {
         // And at full opening every moved vertex is still behind or below the upper lip.
         for (p0, p) in frames[0].iter().zip(frames.last().unwrap()) {
             if p0 != p {
-                assert!(p.y < -4.0 || p.z < skin_z(p.x, p.y), "{p:?} in front of the lip");
+                assert!(
+                    p.y < -4.0 || p.z < skin_z(p.x, p.y),
+                    "{p:?} in front of the lip"
+                );
             }
         }
     }

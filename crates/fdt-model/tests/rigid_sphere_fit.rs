@@ -50,7 +50,10 @@ fn robust_fit_ignores_a_cornea_and_an_iris_disc() {
         pts.push(c + DVec3::new(0.3 * a.cos(), 0.3 * a.sin(), 1.35));
     }
     let s = fit_sphere_robust(&pts).unwrap();
-    assert!((s.centre - c).length() < 1e-6 && (s.radius - 1.2).abs() < 1e-6, "{s:?}");
+    assert!(
+        (s.centre - c).length() < 1e-6 && (s.radius - 1.2).abs() < 1e-6,
+        "{s:?}"
+    );
 }
 
 #[test]
@@ -122,7 +125,9 @@ fn inserting_pivots_keeps_order_and_geometry() {
     assert_eq!(s.node(ids[0]).children, vec![ids[1]]);
     assert_eq!(s.node(ids[1]).children, vec![eye, pupil]);
     assert_eq!(s.node(eye).parent, Some(ids[1]));
-    assert!(matches!(&s.node(ids[1]).kind, NodeKind::Transform(t) if t.center == DVec3::new(1.0, 2.0, 3.0)));
+    assert!(
+        matches!(&s.node(ids[1]).kind, NodeKind::Transform(t) if t.center == DVec3::new(1.0, 2.0, 3.0))
+    );
     for m in 0..s.meshes.len() {
         let id = fdt_scene::MeshId(m as u32);
         assert_eq!(s.world_positions(id), h.model.scene.world_positions(id));

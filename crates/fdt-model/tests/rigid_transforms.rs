@@ -50,13 +50,24 @@ fn existing_eye_transform_takes_pitch_and_a_yaw_pivot_is_inserted() {
     let p = plan(&h.model);
     assert_eq!(p.tables[&25].target, "LeftEye");
     assert_eq!(p.tables[&23].target, "LeftEye_yaw");
-    assert_eq!(p.tables[&27].target, "LeftEye_yaw", "thrust moves the whole eye");
+    assert_eq!(
+        p.tables[&27].target, "LeftEye_yaw",
+        "thrust moves the whole eye"
+    );
     assert_eq!(p.tables[&29].target, "LeftPupil");
     assert!(p.pivots.iter().any(|v| v.name == "LeftEye_yaw"));
     assert!(!p.pivots.iter().any(|v| v.name == "LeftEye_pitch"));
-    assert!(p.notes.iter().any(|n| n.contains("LeftEye_yaw")), "{:?}", p.notes);
+    assert!(
+        p.notes.iter().any(|n| n.contains("LeftEye_yaw")),
+        "{:?}",
+        p.notes
+    );
     for n in [23, 24, 25, 26, 27, 28, 29, 30, 48, 49, 50] {
-        assert!(p.tables.contains_key(&n), "FAP {n}: {:?}", p.unavailable.get(&n));
+        assert!(
+            p.tables.contains_key(&n),
+            "FAP {n}: {:?}",
+            p.unavailable.get(&n)
+        );
     }
 }
 
@@ -67,15 +78,26 @@ fn eyes_without_transforms_get_nested_pivots_at_the_fitted_centre() {
     let names: Vec<&str> = p.pivots.iter().map(|v| v.name.as_str()).collect();
     let yaw = names.iter().position(|n| *n == "LeftEye_yaw").unwrap();
     let pitch = names.iter().position(|n| *n == "LeftEye_pitch").unwrap();
-    assert!(yaw < pitch, "yaw is inserted first, so pitch sits inside it: {names:?}");
+    assert!(
+        yaw < pitch,
+        "yaw is inserted first, so pitch sits inside it: {names:?}"
+    );
     let v = &p.pivots[yaw];
-    assert!((v.center - eye_centre(1.0)).length() < 1e-6, "{:?}", v.center);
+    assert!(
+        (v.center - eye_centre(1.0)).length() < 1e-6,
+        "{:?}",
+        v.center
+    );
     // Inserting changes no geometry.
     let mut s = h.model.scene.clone();
     insert_pivots(&mut s, &p.pivots).unwrap();
     for m in 0..s.meshes.len() {
         let id = MeshId(m as u32);
-        for (a, b) in s.world_positions(id).iter().zip(h.model.scene.world_positions(id)) {
+        for (a, b) in s
+            .world_positions(id)
+            .iter()
+            .zip(h.model.scene.world_positions(id))
+        {
             assert!((*a - b).length() < 1e-12);
         }
     }
@@ -93,8 +115,16 @@ fn eyeball_yaw_and_pitch_turn_about_the_fitted_centre() {
         let h = head(transforms);
         let p = plan(&h.model);
         let c = eye_centre(1.0);
-        let ball = if transforms { "LeftEyeBall_ifs" } else { "LeftEye_ifs" };
-        let pupil = if transforms { "LeftPupilDisc_ifs" } else { "LeftPupil_ifs" };
+        let ball = if transforms {
+            "LeftEyeBall_ifs"
+        } else {
+            "LeftEye_ifs"
+        };
+        let pupil = if transforms {
+            "LeftPupilDisc_ifs"
+        } else {
+            "LeftPupil_ifs"
+        };
         for (faps, gaze_x_sign, gaze_y_sign) in [
             (vec![(23u8, 20000.0)], 1.0, 0.0),
             (vec![(25u8, 15000.0)], 0.0, -1.0),
@@ -111,11 +141,17 @@ fn eyeball_yaw_and_pitch_turn_about_the_fitted_centre() {
             let pts = s.world_positions(mesh_named(&s, pupil));
             let pc = pts.iter().copied().sum::<DVec3>() / pts.len() as f64;
             let g = (pc - c).normalize();
-            assert!(g.x * gaze_x_sign >= 0.0 && g.y * gaze_y_sign >= 0.0, "{faps:?}: gaze {g:?}");
+            assert!(
+                g.x * gaze_x_sign >= 0.0 && g.y * gaze_y_sign >= 0.0,
+                "{faps:?}: gaze {g:?}"
+            );
             if faps.len() == 1 {
                 let angle = faps[0].1.abs() * 1e-5;
                 let got = g.z.clamp(-1.0, 1.0).acos();
-                assert!((got - angle).abs() < 1e-5, "{faps:?}: turned {got}, want {angle}");
+                assert!(
+                    (got - angle).abs() < 1e-5,
+                    "{faps:?}: turned {got}, want {angle}"
+                );
             }
         }
     }
@@ -137,7 +173,11 @@ fn pupil_diameter_grows_by_f_irisd() {
     for transforms in [true, false] {
         let h = head(transforms);
         let p = plan(&h.model);
-        let name = if transforms { "LeftPupilDisc_ifs" } else { "LeftPupil_ifs" };
+        let name = if transforms {
+            "LeftPupilDisc_ifs"
+        } else {
+            "LeftPupil_ifs"
+        };
         for f in [-100.0, 150.0] {
             let s = posed(&h.model.scene, &p, &[(29, f)]);
             let pts = s.world_positions(mesh_named(&s, name));
@@ -147,7 +187,11 @@ fn pupil_diameter_grows_by_f_irisd() {
                 hi - lo
             };
             let want = 2.0 * PUPIL_R + f * h.model.fapu.irisd;
-            assert!((ext(|q| q.x) - want).abs() < 1e-6, "F = {f}: {} vs {want}", ext(|q| q.x));
+            assert!(
+                (ext(|q| q.x) - want).abs() < 1e-6,
+                "F = {f}: {} vs {want}",
+                ext(|q| q.x)
+            );
             assert!((ext(|q| q.y) - want).abs() < 1e-6);
             // In its plane only: the disc stays flat on the front of the eye.
             assert!(ext(|q| q.z) < 1e-9);
@@ -204,7 +248,11 @@ fn model_without_eyes_reports_the_eye_faps() {
     }
     let p = plan(&h.model);
     for n in 23..=30 {
-        assert!(p.unavailable[&n].contains("eye"), "FAP {n}: {:?}", p.unavailable.get(&n));
+        assert!(
+            p.unavailable[&n].contains("eye"),
+            "FAP {n}: {:?}",
+            p.unavailable.get(&n)
+        );
     }
     assert!(p.tables.contains_key(&49));
 }

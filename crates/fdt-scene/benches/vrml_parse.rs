@@ -39,16 +39,33 @@ fn grid(n: usize) -> String {
     let mut seed = 12345u64;
     for y in 0..n {
         for x in 0..n {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             let h = (seed >> 40) as f64 / (1u64 << 24) as f64 - 0.5;
-            let _ = writeln!(s, "      {:.6} {:.6} {:.6},", x as f64 * 0.01, y as f64 * 0.01, h);
+            let _ = writeln!(
+                s,
+                "      {:.6} {:.6} {:.6},",
+                x as f64 * 0.01,
+                y as f64 * 0.01,
+                h
+            );
         }
     }
     s.push_str("    ] }\n    coordIndex [\n");
     for y in 0..n - 1 {
         for x in 0..n - 1 {
             let i = y * n + x;
-            let _ = writeln!(s, "      {} {} {} -1, {} {} {} -1,", i, i + 1, i + n, i + 1, i + n + 1, i + n);
+            let _ = writeln!(
+                s,
+                "      {} {} {} -1, {} {} {} -1,",
+                i,
+                i + 1,
+                i + n,
+                i + 1,
+                i + n + 1,
+                i + n
+            );
         }
     }
     s.push_str("    ]\n  }\n} }\n");
@@ -78,7 +95,9 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("vrml");
     g.throughput(Throughput::Bytes(text.len() as u64));
     g.sample_size(10);
-    g.bench_function("parse_grid_400", |b| b.iter(|| black_box(fdt_scene::vrml::parse(black_box(&text), file))));
+    g.bench_function("parse_grid_400", |b| {
+        b.iter(|| black_box(fdt_scene::vrml::parse(black_box(&text), file)))
+    });
     g.bench_function("parse_and_to_scene_grid_400", |b| {
         b.iter(|| {
             let (doc, _) = fdt_scene::vrml::parse(black_box(&text), file);

@@ -2,12 +2,12 @@
 //!
 //! (Crate header: to be written by the front-end work; see docs/architecture.md.)
 
+pub mod gltf_in;
 pub mod ir;
+pub mod load;
+pub mod obj;
 pub mod transform;
 pub mod triangulate;
-pub mod obj;
-pub mod gltf_in;
-pub mod load;
 pub mod vrml;
 
 pub use ir::*;

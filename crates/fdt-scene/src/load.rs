@@ -35,9 +35,9 @@ impl Format {
     pub fn sniff(head: &[u8]) -> Option<Format> {
         if head.starts_with(b"#VRML") || crate::vrml::input::is_gzip(head) {
             Some(Format::Vrml)
-        } else if head.starts_with(b"glTF") {
-            Some(Format::Gltf)
-        } else if head.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{') {
+        } else if head.starts_with(b"glTF")
+            || head.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{')
+        {
             Some(Format::Gltf)
         } else {
             None

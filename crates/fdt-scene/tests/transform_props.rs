@@ -177,7 +177,7 @@ proptest! {
     /// Any non-singular affine matrix (including shear and reflection) decomposes into
     /// Transform fields that give it back.
     #[test]
-    fn glTF_matrix_decomposition_round_trips(
+    fn gltf_matrix_decomposition_round_trips(
         cols in proptest::collection::vec(-3.0..3.0f64, 9),
         t in vec3(10.0),
     ) {

@@ -50,7 +50,10 @@ fn triangle_keeps_names_polygons_and_material() {
     assert_eq!(m.name.as_deref(), Some("TriMesh"));
     assert_eq!(m.coord_name.as_deref(), Some("TriCoord"));
     // The last polygon has no closing -1.
-    assert_eq!(m.polygons.iter().collect::<Vec<_>>(), vec![&[0u32, 1, 2][..]]);
+    assert_eq!(
+        m.polygons.iter().collect::<Vec<_>>(),
+        vec![&[0u32, 1, 2][..]]
+    );
     assert_eq!(m.triangles, vec![[0, 1, 2]]);
     assert!(m.ccw && m.solid && m.convex);
     let shape = s.find_node("Tri").unwrap();
@@ -62,7 +65,10 @@ fn triangle_keeps_names_polygons_and_material() {
     assert_eq!(mat.name.as_deref(), Some("Red"));
     assert_eq!(mat.diffuse_color, DVec3::new(1.0, 0.0, 0.0));
     assert_eq!(mat.shininess, 0.2); // VRML97 default
-    assert_points(&world_vertices(&s), &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]);
+    assert_points(
+        &world_vertices(&s),
+        &[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+    );
 }
 
 #[test]
@@ -159,7 +165,11 @@ fn proto_instances_expand_with_is_values() {
     assert_eq!(origin(0), DVec3::new(1.0, 0.0, 0.0));
     assert_eq!(origin(1), DVec3::new(1.0, 0.0, 1.0));
     assert_eq!(origin(2), DVec3::new(0.0, 3.0, 0.0));
-    assert_eq!(origin(4), DVec3::new(0.0, 3.0, 0.0), "extra shape under Second");
+    assert_eq!(
+        origin(4),
+        DVec3::new(0.0, 3.0, 0.0),
+        "extra shape under Second"
+    );
     assert_eq!(origin(5), DVec3::new(0.0, 0.0, -10.0));
     assert_eq!(origin(7), DVec3::new(5.0, 0.0, -10.0));
     assert_eq!(origin(8), DVec3::new(5.0, 0.0, -9.0));
@@ -175,11 +185,7 @@ fn proto_instances_expand_with_is_values() {
         .filter(|m| m.diffuse_color == DVec3::new(0.0, 1.0, 0.0))
         .count();
     assert_eq!(greens, 1);
-    assert!(
-        s.materials
-            .iter()
-            .any(|m| m.diffuse_color == DVec3::ONE)
-    );
+    assert!(s.materials.iter().any(|m| m.diffuse_color == DVec3::ONE));
 }
 
 #[test]
@@ -293,7 +299,9 @@ fn grouping_nodes_follow_vrml97() {
     // Switch shows choice 1 (4 points); Billboard, Collision and Anchor 3 each.
     assert_eq!(world_vertices(&s).len(), 4 + 3 * 3);
     assert_eq!(s.meshes.len(), 5, "all choices are kept as meshes");
-    assert!(matches!(&s.node(s.roots[0]).kind, NodeKind::Other { type_name } if type_name == "Viewpoint"));
+    assert!(
+        matches!(&s.node(s.roots[0]).kind, NodeKind::Other { type_name } if type_name == "Viewpoint")
+    );
 }
 
 #[test]
@@ -330,7 +338,9 @@ fn check_face(s: &Scene, path: &Path) {
     let eye = s.find_node("LeftEye").unwrap();
     assert!(matches!(s.node(eye).kind, NodeKind::Transform(_)));
     // No Face/FDP/FaceDefTables in the scene: it is the faceSceneGraph.
-    assert!(s.nodes.iter().all(|n| !matches!(&n.kind, NodeKind::Other { type_name } if type_name.starts_with("Face"))));
+    assert!(s.nodes.iter().all(
+        |n| !matches!(&n.kind, NodeKind::Other { type_name } if type_name.starts_with("Face"))
+    ));
     assert_eq!(world_vertices(s).len(), 7);
 
     // The document keeps the tables, typed, with USE resolved to the DEF'd node.
@@ -351,15 +361,29 @@ fn check_face(s: &Scene, path: &Path) {
         "default"
     );
     let fdm = doc.node(doc.field(tables[0], "faceDefMesh").unwrap().as_nodes()[0].id);
-    let target = doc.field(fdm, "faceSceneGraphNode").unwrap().as_node().unwrap();
+    let target = doc
+        .field(fdm, "faceSceneGraphNode")
+        .unwrap()
+        .as_node()
+        .unwrap();
     assert!(target.is_use());
     assert_eq!(doc.node(target.id).def_name.as_deref(), Some("SkinShape"));
     assert_eq!(doc.find_def("SkinShape"), Some(target.id));
     assert_eq!(
-        doc.field(fdm, "intervalBorders").unwrap().as_i32s().unwrap(),
+        doc.field(fdm, "intervalBorders")
+            .unwrap()
+            .as_i32s()
+            .unwrap(),
         &[-1000, 0, 500, 1000]
     );
-    assert_eq!(doc.field(fdm, "displacements").unwrap().as_vec3s().unwrap().len(), 6);
+    assert_eq!(
+        doc.field(fdm, "displacements")
+            .unwrap()
+            .as_vec3s()
+            .unwrap()
+            .len(),
+        6
+    );
     let fdt = doc.node(doc.field(tables[1], "faceDefTransform").unwrap().as_nodes()[0].id);
     assert_eq!(doc.field(fdt, "fieldId"), Some(&FieldValue::SFInt32(1)));
     assert_eq!(
@@ -385,13 +409,19 @@ fn mpeg4_face_with_built_in_nodes() {
     let face = doc.node(doc.roots[0].id);
     let fap = doc.node(doc.field(face, "fap").unwrap().as_node().unwrap().id);
     assert_eq!(doc.field(fap, "open_jaw"), Some(&FieldValue::SFInt32(100)));
-    assert_eq!(doc.field(fap, "stretch_l_cornerlip"), Some(&FieldValue::SFInt32(5)));
+    assert_eq!(
+        doc.field(fap, "stretch_l_cornerlip"),
+        Some(&FieldValue::SFInt32(5))
+    );
     assert_eq!(
         doc.field(fap, "head_yaw"),
         Some(&FieldValue::SFInt32(fdt_scene::vrml::fields::FAP_NOT_SET))
     );
     let vis = doc.node(doc.field(fap, "viseme").unwrap().as_node().unwrap().id);
-    assert_eq!(doc.field(vis, "viseme_blend"), Some(&FieldValue::SFInt32(63)));
+    assert_eq!(
+        doc.field(vis, "viseme_blend"),
+        Some(&FieldValue::SFInt32(63))
+    );
 }
 
 /// Renders every diagnostic of reading one invalid file; I/O errors as one line.

@@ -31,7 +31,10 @@ fn counts(text: &str) -> Counts {
         let n = doc.node(id);
         *c.nodes.entry(n.type_name.clone()).or_default() += 1;
         if n.type_name == "Coordinate" {
-            c.ifs_points += n.value("point").and_then(|v| v.as_vec3s()).map_or(0, <[_]>::len);
+            c.ifs_points += n
+                .value("point")
+                .and_then(|v| v.as_vec3s())
+                .map_or(0, <[_]>::len);
         }
         for f in &n.fields {
             for r in f.value.as_nodes() {
@@ -53,13 +56,19 @@ fn tovrmlx3d_reads_the_valid_corpus_like_we_do() {
     let ci = std::env::var("CI").is_ok_and(|v| v == "true");
     let probe = Command::new("tovrmlx3d").arg("--version").output();
     if probe.is_err() {
-        assert!(!ci, "tovrmlx3d is required in CI (apt-get install view3dscene)");
+        assert!(
+            !ci,
+            "tovrmlx3d is required in CI (apt-get install view3dscene)"
+        );
         println!("SKIPPED: tovrmlx3d not installed");
         eprintln!("SKIPPED: tovrmlx3d not installed");
         return;
     }
     let mut checked = 0;
-    for path in common::files("valid").into_iter().chain(common::files("valid/parts")) {
+    for path in common::files("valid")
+        .into_iter()
+        .chain(common::files("valid/parts"))
+    {
         let out = Command::new("tovrmlx3d")
             .arg(&path)
             .arg("--encoding=classic")
@@ -76,7 +85,11 @@ fn tovrmlx3d_reads_the_valid_corpus_like_we_do() {
         let bytes = std::fs::read(&path).unwrap();
         let (ours, _) = fdt_scene::vrml::input::decode(&bytes).unwrap();
         let (a, b) = (counts(&ours), counts(&theirs));
-        assert!(a.ifs_points > 0 || a.nodes.contains_key("Inline"), "{}", path.display());
+        assert!(
+            a.ifs_points > 0 || a.nodes.contains_key("Inline"),
+            "{}",
+            path.display()
+        );
         assert_eq!(a, b, "{}: ours vs tovrmlx3d's rewrite", path.display());
         checked += 1;
     }

@@ -68,11 +68,10 @@ pub fn measure(
                     Some((get(g1, i1)? - get(g2, i2)?).dot(frame.y))
                 })
                 .collect();
-            if eyes.is_empty() {
-                Err(need(&[(3, 1), (3, 3), (3, 2), (3, 4)]))
-            } else {
-                Ok(eyes.iter().sum::<f64>() / eyes.len() as f64)
-            }
+            // The wider eye: a scan with one eye shut (a wink) still gives the neutral opening.
+            eyes.into_iter()
+                .reduce(f64::max)
+                .ok_or_else(|| need(&[(3, 1), (3, 3), (3, 2), (3, 4)]))
         }
         FapuKind::Es => match (left, right) {
             (Some(l), Some(r)) => Ok((l.position - r.position).dot(frame.x)),
@@ -98,6 +97,17 @@ pub fn measure(
         },
         FapuKind::Au => Err(Missing(Vec::new())),
     }
+}
+
+/// The eyelid openings (3.1.y − 3.3.y, 3.2.y − 3.4.y) of the left and right eye, where known.
+pub fn eyelid_openings(
+    fps: &BTreeMap<FpId, DVec3>,
+    frame: &FaceFrame,
+) -> (Option<f64>, Option<f64>) {
+    let open = |a: (u8, u8), b: (u8, u8)| {
+        Some((*fps.get(&FpId::new(a.0, a.1))? - *fps.get(&FpId::new(b.0, b.1))?).dot(frame.y))
+    };
+    (open((3, 1), (3, 3)), open((3, 2), (3, 4)))
 }
 
 /// How a neutral distance compares with a typical face, given the eye separation.

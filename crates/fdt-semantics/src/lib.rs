@@ -37,10 +37,10 @@
 //!    the feature point list it may name, checks it against the schema and the standard (unknown
 //!    keys with the nearest suggestion, wrong types, labels the standard does not have, duplicates)
 //!    and returns a [`SemanticsFile`] whose every value keeps its source span.
-//! 2. [`resolve`] checks it against a [`fdt_scene::Scene`] (objects exist, vertices are in range),
+//! 2. [`resolve()`] checks it against a [`fdt_scene::Scene`] (objects exist, vertices are in range),
 //!    computes the feature points' world positions, the face frame, the FAPU with plausibility
 //!    warnings, and the FAP implementation table with the file's `[faps.N]` overrides.
-//! 3. [`summary`] condenses the model for `fdt-build check`: objects, feature points, frame,
+//! 3. [`summary()`] condenses the model for `fdt-build check`: objects, feature points, frame,
 //!    FAPU, and which FAPs the model can support and why not.
 //!
 //! Problems are [`fdt_diag::Diagnostic`]s with file:line:col and a hint; this crate never prints.

@@ -6,7 +6,9 @@
 //! implementation table with the model's overrides.
 
 use crate::fap_impl::{FapImplTable, apply_override};
-use crate::fapu::{MEASURED, Plausibility, estimate_irisd0, measure, neutral_name, plausibility};
+use crate::fapu::{
+    MEASURED, Plausibility, estimate_irisd0, eyelid_openings, measure, neutral_name, plausibility,
+};
 use crate::frame::{self, FrameError, PupilSource};
 use crate::model::*;
 use crate::schema::{FpSpec, Located, SemanticsFile, SrcSpan};
@@ -237,7 +239,16 @@ impl Resolver<'_> {
     /// The mesh a feature point's object names: the node's only mesh, or the mesh of that name.
     fn fp_mesh(&mut self, id: FpId, obj: &Located<String>) -> Option<MeshId> {
         let what = format!("feature point {id}");
-        match self.find(&obj.value) {
+        // A role key (`object = "skin"`) stands for the object bound to that role, unless the
+        // scene has an object of that name.
+        let found = self.find(&obj.value).or_else(|| {
+            self.sem
+                .objects
+                .iter()
+                .find(|b| b.role.key() == obj.value)
+                .and_then(|b| self.find(&b.object.value))
+        });
+        match found {
             None => {
                 self.unknown_object(&what, obj);
                 None
@@ -598,6 +609,9 @@ impl Resolver<'_> {
                 continue;
             }
             let es0 = x0.get(&FapuKind::Es).copied();
+            if kind == FapuKind::Irisd {
+                self.check_eyelid_symmetry(fps, frame);
+            }
             match measure(kind, fps, left, right, frame) {
                 Ok(v) => {
                     // Closed or squinting eyes: estimate the iris from the eye separation.
@@ -719,6 +733,26 @@ impl Resolver<'_> {
             .with_note("IRISD0 is the distance between the upper and lower eyelid of the neutral face, eyelids tangent to the iris")
             .with_help("set `IRISD0 = …` in [fapu] to the iris diameter in model units"),
         );
+    }
+
+    /// One eye much more open than the other: the scan is not neutral (a wink, a squint).
+    fn check_eyelid_symmetry(&mut self, fps: &BTreeMap<FpId, DVec3>, frame: &FaceFrame) {
+        let (Some(l), Some(r)) = eyelid_openings(fps, frame) else {
+            return;
+        };
+        let (lo, hi) = (l.min(r), l.max(r));
+        if hi > 0.0 && lo < 0.75 * hi {
+            let at = self.fapu_site(FapuKind::Irisd);
+            self.err(
+                Diagnostic::warning(format!(
+                    "the eyelid openings differ: left (3.1–3.3) {l:.4}, right (3.2–3.4) {r:.4}; IRISD0 uses the wider"
+                ))
+                .with_code("semantics::eyelids-asymmetric")
+                .with_label(at.file, at.span, "IRISD0 is measured from here")
+                .with_note("in the neutral face both eyelids are tangent to the iris")
+                .with_help("check the eyelid points, or set `IRISD0 = …` in [fapu]"),
+            );
+        }
     }
 
     fn bad_sign(&mut self, kind: FapuKind, v: f64) {

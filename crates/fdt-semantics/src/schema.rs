@@ -1,6 +1,6 @@
 //! The contents of a `semantics.toml`, checked against the schema but not yet against a scene.
 //!
-//! Every value keeps where it was written ([`SrcSpan`]), so that [`crate::resolve`] can point
+//! Every value keeps where it was written ([`SrcSpan`]), so that [`crate::resolve()`] can point
 //! at the right place when the scene disagrees (an object that does not exist, a vertex index
 //! past the end of a mesh).
 

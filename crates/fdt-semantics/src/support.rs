@@ -4,9 +4,11 @@
 //! reference-only points of the eyeball and head FAPs), and the objects its movement acts on
 //! (eyeballs for 23–28, pupils or eyeballs for 29–30, the tongue for 43–47, the skin for the
 //! rest); the head rotations need the top of the spine 7.1 as their pivot; a FAP needs an entry
-//! in the FAP implementation table. Visemes and expressions are supported when some of the
+//! in the FAP implementation table, and the feature points that entry's region and pivot are
+//! built on (the jaw rotates about the axis 2.13–2.14). Visemes and expressions are supported when some of the
 //! low-level FAPs they combine are.
 
+use crate::fap_impl::{FapImpl, PivotSource};
 use crate::model::{FaceModel, FpId, Role};
 use crate::standard::{FapDef, standard};
 
@@ -52,9 +54,44 @@ fn describe_fp(model: &FaceModel, id: FpId) -> String {
         format!(" ({})", d.description.to_lowercase())
     });
     match model.absent_feature_points.get(&id) {
-        Some(reason) => format!("FP {id}{what} is absent: {reason}"),
-        None => format!("FP {id}{what} is not given"),
+        Some(reason) => format!("FP {id}{what}: absent ({reason})"),
+        None => format!("FP {id}{what}: not given"),
     }
+}
+
+/// The feature points an implementation-table entry builds on: the region's bounds, seam and
+/// excluded contours, and the pivot of a rotation or transform (an eye-centre pivot needs its
+/// FPs only when the model has no eyeball object to fit).
+fn implementation_fps(model: &FaceModel, e: &FapImpl) -> Vec<FpId> {
+    let mut out = Vec::new();
+    if let Some(r) = &e.region {
+        out.extend(r.bounds.iter().copied());
+        if let Some(seam) = &r.seam {
+            out.extend(seam.contour.iter().copied());
+        }
+        out.extend(r.exclude.iter().flatten().copied());
+    }
+    let pivots = e
+        .rotate
+        .as_ref()
+        .map(|r| &r.pivot)
+        .into_iter()
+        .chain(e.transform.as_ref().map(|t| &t.pivot));
+    for p in pivots {
+        match p {
+            PivotSource::FpAxis { fps } => out.extend(fps.iter().copied()),
+            PivotSource::Fp { fp } => out.push(*fp),
+            PivotSource::EyeCentre { object, fps, .. }
+                if !model.roles.contains_key(&Role::from_key(object)) =>
+            {
+                out.extend(fps.iter().copied());
+            }
+            PivotSource::EyeCentre { .. } | PivotSource::SphereFit { .. } => {}
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// The support of one low-level FAP (3..=68).
@@ -73,12 +110,33 @@ fn low_level(model: &FaceModel, f: &FapDef) -> FapSupport {
     let fps = needed_fps(f);
     for id in &fps {
         if !model.feature_points.contains_key(id) {
-            missing.push(describe_fp(model, *id));
+            missing.push(format!("needs {}", describe_fp(model, *id)));
         }
     }
     match model.fap_table.get(f.number) {
         None => missing.push("no entry in the FAP implementation table".to_string()),
         Some(e) => {
+            let lacking: Vec<FpId> = implementation_fps(model, e)
+                .into_iter()
+                .filter(|id| !fps.contains(id) && !model.feature_points.contains_key(id))
+                .collect();
+            if !lacking.is_empty() {
+                let ids: Vec<String> = lacking.iter().map(FpId::to_string).collect();
+                let absent: Vec<String> = lacking
+                    .iter()
+                    .filter_map(|id| {
+                        model
+                            .absent_feature_points
+                            .get(id)
+                            .map(|r| format!("{id} absent: {r}"))
+                    })
+                    .collect();
+                let mut m = format!("its region or pivot needs FP {}", ids.join(", "));
+                if !absent.is_empty() {
+                    m.push_str(&format!(" ({})", absent.join("; ")));
+                }
+                missing.push(m);
+            }
             for role in &e.objects {
                 let role = Role::from_key(role);
                 if !model.roles.contains_key(&role)

@@ -116,6 +116,21 @@ fn closed_eyes_give_an_estimated_irisd() {
 }
 
 #[test]
+fn a_wink_uses_the_open_eye() {
+    let scene = head_with(Default::default(), |id, p| match (id.group, id.index) {
+        (3, 2) | (3, 4) => DVec3::new(p.x, 0.0, p.z),
+        _ => p,
+    });
+    let (m, d, text) = resolve_ok(scene, &semantics_text(&[], ""));
+    assert_eq!(d.warning_count(), 1, "{text}");
+    assert!(
+        text.contains("the eyelid openings differ: left (3.1–3.3) 1.1985, right (3.2–3.4) 0.0000"),
+        "{text}"
+    );
+    assert!(close(m.fapu.irisd * 1024.0, 1.2 * m.frame.y.y));
+}
+
+#[test]
 fn a_smiling_mouth_is_flagged() {
     let scene = head_with(Default::default(), |id, p| match (id.group, id.index) {
         (8, 3) => DVec3::new(4.5, p.y, p.z),
@@ -173,7 +188,7 @@ fn missing_points_warn_once_and_absent_points_do_not() {
     assert!(
         s.faps[66]
             .reason
-            .contains("FP 10.3 (back of left ear) is not given")
+            .contains("needs FP 10.3 (back of left ear): not given")
     );
 
     let absent = "\n[absent]\n\"11.5\" = \"bald\"\n\"10.3\" = \"ears are hidden\"\n";
@@ -181,7 +196,7 @@ fn missing_points_warn_once_and_absent_points_do_not() {
     assert!(d.is_empty(), "{text}");
     assert_eq!(m.absent_feature_points[&FpId::new(11, 5)], "bald");
     let s = summary(&m, &d);
-    assert!(s.faps[66].reason.contains("is absent: ears are hidden"));
+    assert!(s.faps[66].reason.contains(": absent (ears are hidden)"));
 }
 
 #[test]
@@ -297,6 +312,15 @@ fn object_and_vertex_errors_point_at_the_value() {
         err.contains("name one of its meshes: UpperTeethMesh, LowerTeethMesh"),
         "{err}"
     );
+    // A role key stands for its object.
+    let text2 = text.replace(
+        "object = \"Teeth\", vertex = 0",
+        "object = \"lower_teeth\", vertex = 0",
+    );
+    let (m, _, _) = resolve_ok(head(), &text2);
+    assert!(
+        matches!(m.feature_points[&FpId::new(9, 9)].source, FpSource::Vertex { mesh, .. } if m.scene.mesh_label(mesh) == "LowerTeethMesh")
+    );
     // Naming the mesh works.
     let text = text.replace(
         "object = \"Teeth\", vertex = 0",
@@ -393,6 +417,19 @@ fn support_follows_objects_and_points() {
     assert!(s.faps[23].supported, "right eye still there");
     assert_eq!(s.supported_faps, 68 - 9);
     assert!(s.faps[0].supported && s.faps[1].supported);
+
+    // Without the jaw corners the jaw has no rotation axis.
+    let absent = "[absent]\n\"2.13\" = \"hidden\"\n";
+    let (m, d, _) = resolve_ok(head(), &semantics_text(&["2.13"], absent));
+    let s = summary(&m, &d);
+    let jaw = &s.faps[2];
+    assert!(!jaw.supported);
+    assert!(
+        jaw.reason
+            .contains("its region or pivot needs FP 2.13 (2.13 absent: hidden)"),
+        "{}",
+        jaw.reason
+    );
 }
 
 #[test]

@@ -1,13 +1,14 @@
 //! The FaceDefTransform rule: how a FAP changes a Transform node's fields.
 //!
-//! The standard's text on this is not at hand (see `notes.md`, tagged [M]); this crate assumes,
-//! and keeps the assumption in this one file:
+//! The ISO text of these rules was not at hand when this was written (they are recalled, not
+//! verified), so this crate states its assumptions and keeps them in this one file:
 //!
 //! * rotation (`fieldId 1`): the FAP rotation is `(axis, angle·F)`, with `angle` in radians per
 //!   FAP unit (any AU factor is already folded into `rotationDef` by the compiler). It is
 //!   expressed in the Transform's parent frame, like the `rotation` field itself, so it is
 //!   applied after the neutral rotation: `R' = R_fap · R_neutral`. Several FAPs on one node
-//!   compose in table order (ascending fapID): the later one is applied last.
+//!   compose in the order of the tables (the IR keeps them sorted by fapID): the later one is
+//!   applied last.
 //! * scale (`fieldId 2`): `scale' = scale_neutral + scaleDef·F` (summed over FAPs).
 //! * translation (`fieldId 3`): `translation' = translation_neutral + translationDef·F`.
 

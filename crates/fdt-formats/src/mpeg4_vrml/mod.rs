@@ -60,7 +60,9 @@ pub enum WriteError {
         fap_id: u8,
     },
     /// A FaceDefTransform names no Transform of the scene and no added pivot.
-    #[error("FAP {fap_id}: FaceDefTransform target `{target}` is neither a Transform of the scene nor an added pivot")]
+    #[error(
+        "FAP {fap_id}: FaceDefTransform target `{target}` is neither a Transform of the scene nor an added pivot"
+    )]
     UnknownTransformTarget {
         /// The target.
         target: String,
@@ -79,15 +81,10 @@ pub enum WriteError {
         /// The pivot's name.
         pivot: String,
     },
-    /// An added pivot wraps nodes of different parents (or a node that does not exist).
+    /// An added pivot wraps nodes of different parents (once the earlier pivots are in
+    /// place), or a node that does not exist.
     #[error("added pivot `{pivot}` wraps nodes that are not siblings")]
     PivotNotSiblings {
-        /// The pivot's name.
-        pivot: String,
-    },
-    /// A node is wrapped by two added pivots.
-    #[error("added pivot `{pivot}` wraps a node another pivot already wraps")]
-    NodeInTwoPivots {
         /// The pivot's name.
         pivot: String,
     },

@@ -53,8 +53,18 @@ pub fn read(
 
 /// Where a table's target points in the document, before the scene exists.
 enum Pending {
-    Mesh { table: usize, item: usize, node: ast::NodeId, span: Span },
-    Transform { table: usize, item: usize, node: ast::NodeId, span: Span },
+    Mesh {
+        table: usize,
+        item: usize,
+        node: ast::NodeId,
+        span: Span,
+    },
+    Transform {
+        table: usize,
+        item: usize,
+        node: ast::NodeId,
+        span: Span,
+    },
 }
 
 /// Like [`read`], with the feature points too.
@@ -66,11 +76,14 @@ pub fn read_document(
     let (mut doc, mut diags) = fdt_scene::vrml::parse(text, file);
     if !text.starts_with("#VRML") {
         // BIFS-text (.bt) has no header line; the VRML parser's warning does not apply.
-        diags.0.retain(|d| d.code.as_deref() != Some("vrml::header"));
+        diags
+            .0
+            .retain(|d| d.code.as_deref() != Some("vrml::header"));
     }
     if diags.has_errors() {
         return Err(diags);
     }
+    normalise_fdp(&mut doc);
     let Some(face_id) = find_face(&doc) else {
         diags.push(
             Diagnostic::error("no `Face` node: this is not an MPEG-4 face scene")
@@ -175,6 +188,24 @@ pub fn read_document(
     })
 }
 
+/// The VRML97 flavour declares `Face.fdp` as `MFNode` (so browsers render it; see
+/// [`super::VRML97_PROTOS`]): a single FDP there is the standard's `SFNode` value.
+fn normalise_fdp(doc: &mut Document) {
+    for node in &mut doc.nodes {
+        if node.type_name != "Face" {
+            continue;
+        }
+        for f in &mut node.fields {
+            if f.name == "fdp"
+                && let FieldValue::MFNode(v) = &f.value
+                && v.len() <= 1
+            {
+                f.value = FieldValue::SFNode(v.first().copied());
+            }
+        }
+    }
+}
+
 /// The first `Face` node in document order (top level, or inside a top-level group as in .bt).
 fn find_face(doc: &Document) -> Option<ast::NodeId> {
     doc.reachable().into_iter().find(|&id| {
@@ -237,7 +268,9 @@ fn mesh_of(doc: &Document, scene: &Scene, node: ast::NodeId) -> Result<fdt_scene
             .iter()
             .position(|m| m.span.is_some_and(|s| s.span == ast_node.span))
             .map(|i| fdt_scene::MeshId(i as u32))
-            .ok_or_else(|| "the USEd IndexedFaceSet is not part of the Face's faceSceneGraph".to_string()),
+            .ok_or_else(|| {
+                "the USEd IndexedFaceSet is not part of the Face's faceSceneGraph".to_string()
+            }),
         other => Err(format!(
             "a FaceDefMesh must USE the Shape holding the deformed IndexedFaceSet, not a `{other}`"
         )),
@@ -335,7 +368,9 @@ impl TableReader<'_> {
             Some(v) => numbers(v),
             None => vec![1.0],
         };
-        let ok = v.len() == 1 && v[0].fract() == 0.0 && (range.0 as f64..=range.1 as f64).contains(&v[0]);
+        let ok = v.len() == 1
+            && v[0].fract() == 0.0
+            && (range.0 as f64..=range.1 as f64).contains(&v[0]);
         if !ok {
             let span = self.span_of(node, field);
             self.error(
@@ -354,7 +389,10 @@ impl TableReader<'_> {
         if node.type_name != "FaceDefTables" {
             self.error(
                 node.type_span,
-                format!("`faceDefTables` holds FaceDefTables nodes, not `{}`", node.type_name),
+                format!(
+                    "`faceDefTables` holds FaceDefTables nodes, not `{}`",
+                    node.type_name
+                ),
                 "remove this node or wrap its data in `FaceDefTables { … }`",
             );
             return None;
@@ -410,7 +448,10 @@ impl TableReader<'_> {
         if node.type_name != "FaceDefMesh" {
             self.error(
                 node.type_span,
-                format!("`faceDefMesh` holds FaceDefMesh nodes, not `{}`", node.type_name),
+                format!(
+                    "`faceDefMesh` holds FaceDefMesh nodes, not `{}`",
+                    node.type_name
+                ),
                 "remove this node",
             );
             return None;
@@ -424,18 +465,25 @@ impl TableReader<'_> {
         let indices: Option<Vec<u32>> = indices.iter().map(|&i| u32::try_from(i).ok()).collect();
         let Some(indices) = indices else {
             let span = self.span_of(node, "coordIndex");
-            self.error(span, "`coordIndex` has a negative index".into(), "indices are vertex numbers of the IndexedFaceSet, from 0");
+            self.error(
+                span,
+                "`coordIndex` has a negative index".into(),
+                "indices are vertex numbers of the IndexedFaceSet, from 0",
+            );
             return None;
         };
-        let flat = doc.field(node, "displacements").map(numbers).unwrap_or_default();
+        let flat = doc
+            .field(node, "displacements")
+            .map(numbers)
+            .unwrap_or_default();
         let intervals = borders.len().saturating_sub(1);
-        if flat.len() % 3 != 0 || flat.len() / 3 != intervals * indices.len() {
+        if !flat.len().is_multiple_of(3) || flat.len() / 3 != intervals * indices.len() {
             let span = self.span_of(node, "displacements");
             self.error(
                 span,
                 format!(
                     "{} in `displacements`; {} intervals × {} vertices need {} vectors",
-                    if flat.len() % 3 == 0 {
+                    if flat.len().is_multiple_of(3) {
                         format!("{} vectors", flat.len() / 3)
                     } else {
                         format!("{} numbers (not a multiple of 3)", flat.len())
@@ -453,7 +501,12 @@ impl TableReader<'_> {
             .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32])
             .collect();
         let span = self.span_of(node, "faceSceneGraphNode");
-        self.pending.push(Pending::Mesh { table, item, node: target, span });
+        self.pending.push(Pending::Mesh {
+            table,
+            item,
+            node: target,
+            span,
+        });
         Some(FaceDefMesh {
             target: String::new(),
             borders,
@@ -466,11 +519,18 @@ impl TableReader<'_> {
         let v = self.doc.field(node, field).map(numbers).unwrap_or_default();
         let out: Option<Vec<i32>> = v
             .iter()
-            .map(|&x| (x.fract() == 0.0 && x >= f64::from(i32::MIN) && x <= f64::from(i32::MAX)).then_some(x as i32))
+            .map(|&x| {
+                (x.fract() == 0.0 && x >= f64::from(i32::MIN) && x <= f64::from(i32::MAX))
+                    .then_some(x as i32)
+            })
             .collect();
         if out.is_none() {
             let span = self.span_of(node, field);
-            self.error(span, format!("`{field}` must hold integers"), "write whole numbers only");
+            self.error(
+                span,
+                format!("`{field}` must hold integers"),
+                "write whole numbers only",
+            );
         }
         out
     }
@@ -481,7 +541,10 @@ impl TableReader<'_> {
         if node.type_name != "FaceDefTransform" {
             self.error(
                 node.type_span,
-                format!("`faceDefTransform` holds FaceDefTransform nodes, not `{}`", node.type_name),
+                format!(
+                    "`faceDefTransform` holds FaceDefTransform nodes, not `{}`",
+                    node.type_name
+                ),
                 "remove this node",
             );
             return None;
@@ -493,7 +556,11 @@ impl TableReader<'_> {
             Some([3.0]) => TransformField::Translation,
             _ => {
                 let span = self.span_of(node, "fieldId");
-                self.error(span, "`fieldId` must be 1, 2 or 3".into(), "1 = rotation, 2 = scale, 3 = translation of the Transform");
+                self.error(
+                    span,
+                    "`fieldId` must be 1, 2 or 3".into(),
+                    "1 = rotation, 2 = scale, 3 = translation of the Transform",
+                );
                 return None;
             }
         };
@@ -504,7 +571,11 @@ impl TableReader<'_> {
             };
             if v.len() != default.len() {
                 let span = self.span_of(node, name);
-                self.error(span, format!("`{name}` needs {} numbers", default.len()), "see the FaceDefTransform node table in docs/output-formats.md");
+                self.error(
+                    span,
+                    format!("`{name}` needs {} numbers", default.len()),
+                    "see the FaceDefTransform node table in docs/output-formats.md",
+                );
                 return None;
             }
             Some(v)
@@ -513,7 +584,12 @@ impl TableReader<'_> {
         let scale = get("scaleDef", &[1.0, 1.0, 1.0])?;
         let translation = get("translationDef", &[0.0, 0.0, 0.0])?;
         let span = self.span_of(node, "faceSceneGraphNode");
-        self.pending.push(Pending::Transform { table, item, node: target, span });
+        self.pending.push(Pending::Transform {
+            table,
+            item,
+            node: target,
+            span,
+        });
         Some(FaceDefTransform {
             target: String::new(),
             field,

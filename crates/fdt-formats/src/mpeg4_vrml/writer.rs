@@ -20,38 +20,114 @@ struct Plan {
     mesh_shape: BTreeMap<String, String>,
     /// FaceDefTransform target → DEF name of the Transform.
     transform_def: BTreeMap<String, String>,
-    /// Node → index of the pivot that wraps it.
-    wrapped_by: BTreeMap<NodeId, usize>,
+    /// The tree as written, with the added pivots.
+    tree: Tree,
     /// Mapping comments for targets a reader could not infer from the DEF names alone.
     mesh_map: Vec<(String, String)>,
     transform_map: Vec<(String, String)>,
 }
 
+/// A child in the written tree: a scene node or an added pivot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Item {
+    Node(NodeId),
+    Pivot(usize),
+}
+
+/// Who holds a list of children in the written tree.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Holder {
+    Root,
+    Node(NodeId),
+    Pivot(usize),
+}
+
+/// The scene's tree with the added pivots inserted, in list order, each directly above the
+/// nodes it wraps (so a later pivot wrapping the same nodes as an earlier one ends up inside
+/// it) — the same rule as the modelers' own `insert_pivots`.
+#[derive(Debug, Default)]
+struct Tree {
+    roots: Vec<Item>,
+    nodes: Vec<Vec<Item>>,
+    pivots: Vec<Vec<Item>>,
+}
+
+impl Tree {
+    fn list(&self, h: Holder) -> &Vec<Item> {
+        match h {
+            Holder::Root => &self.roots,
+            Holder::Node(n) => &self.nodes[n.0 as usize],
+            Holder::Pivot(p) => &self.pivots[p],
+        }
+    }
+
+    fn list_mut(&mut self, h: Holder) -> &mut Vec<Item> {
+        match h {
+            Holder::Root => &mut self.roots,
+            Holder::Node(n) => &mut self.nodes[n.0 as usize],
+            Holder::Pivot(p) => &mut self.pivots[p],
+        }
+    }
+
+    fn build(model: &OutputModel) -> Result<Tree, WriteError> {
+        let scene = model.scene;
+        let mut tree = Tree {
+            roots: scene.roots.iter().map(|&n| Item::Node(n)).collect(),
+            nodes: scene
+                .nodes
+                .iter()
+                .map(|n| n.children.iter().map(|&c| Item::Node(c)).collect())
+                .collect(),
+            pivots: Vec::with_capacity(model.pivots.len()),
+        };
+        let mut holder: Vec<Holder> = scene
+            .nodes
+            .iter()
+            .map(|n| n.parent.map_or(Holder::Root, Holder::Node))
+            .collect();
+        for (i, p) in model.pivots.iter().enumerate() {
+            let Some(first) = p.wraps.first() else {
+                return Err(WriteError::EmptyPivot {
+                    pivot: p.name.clone(),
+                });
+            };
+            let not_siblings = || WriteError::PivotNotSiblings {
+                pivot: p.name.clone(),
+            };
+            let at = *holder.get(first.0 as usize).ok_or_else(not_siblings)?;
+            if p.wraps
+                .iter()
+                .any(|n| holder.get(n.0 as usize) != Some(&at))
+            {
+                return Err(not_siblings());
+            }
+            let siblings = tree.list(at);
+            let wrapped = |it: &Item| matches!(it, Item::Node(n) if p.wraps.contains(n));
+            let pos = siblings.iter().position(wrapped).ok_or_else(not_siblings)?;
+            let inner: Vec<Item> = siblings.iter().copied().filter(wrapped).collect();
+            let mut outer: Vec<Item> = Vec::with_capacity(siblings.len());
+            for (k, it) in siblings.iter().enumerate() {
+                if k == pos {
+                    outer.push(Item::Pivot(i));
+                }
+                if !wrapped(it) {
+                    outer.push(*it);
+                }
+            }
+            *tree.list_mut(at) = outer;
+            for n in &p.wraps {
+                holder[n.0 as usize] = Holder::Pivot(i);
+            }
+            tree.pivots.push(inner);
+        }
+        Ok(tree)
+    }
+}
+
 fn plan(model: &OutputModel) -> Result<Plan, WriteError> {
     let scene = model.scene;
     let names = Names::plan(model);
-    let mut wrapped_by = BTreeMap::new();
-    for (i, p) in model.pivots.iter().enumerate() {
-        let Some(first) = p.wraps.first() else {
-            return Err(WriteError::EmptyPivot {
-                pivot: p.name.clone(),
-            });
-        };
-        let parent_of = |n: &NodeId| scene.nodes.get(n.0 as usize).map(|nd| nd.parent);
-        let parent = parent_of(first);
-        for n in &p.wraps {
-            if scene.nodes.get(n.0 as usize).is_none() || parent_of(n) != parent {
-                return Err(WriteError::PivotNotSiblings {
-                    pivot: p.name.clone(),
-                });
-            }
-            if wrapped_by.insert(*n, i).is_some() {
-                return Err(WriteError::NodeInTwoPivots {
-                    pivot: p.name.clone(),
-                });
-            }
-        }
-    }
+    let tree = Tree::build(model)?;
     let reachable = reachable_nodes(scene);
     let mut mesh_shape = BTreeMap::new();
     let mut transform_def = BTreeMap::new();
@@ -116,7 +192,7 @@ fn plan(model: &OutputModel) -> Result<Plan, WriteError> {
         names,
         mesh_shape,
         transform_def,
-        wrapped_by,
+        tree,
         mesh_map,
         transform_map,
     })
@@ -152,7 +228,6 @@ pub(super) fn write(model: &OutputModel, flavour: Flavour) -> Result<String, Wri
         written_materials: BTreeSet::new(),
         written_textures: BTreeSet::new(),
         written_appearances: BTreeSet::new(),
-        emitted_pivots: BTreeSet::new(),
     };
     w.document(flavour);
     Ok(w.out)
@@ -168,7 +243,6 @@ struct Writer<'m, 'a> {
     written_materials: BTreeSet<u32>,
     written_textures: BTreeSet<u32>,
     written_appearances: BTreeSet<String>,
-    emitted_pivots: BTreeSet<usize>,
 }
 
 impl Writer<'_, '_> {
@@ -224,8 +298,7 @@ impl Writer<'_, '_> {
         self.open("fdp FDP {");
         self.feature_points();
         self.open("faceSceneGraph [");
-        let roots = self.scene.roots.clone();
-        self.children(&roots);
+        self.children(Holder::Root);
         self.close("]");
         self.open("faceDefTables [");
         for t in &self.model.tables.tables {
@@ -258,16 +331,13 @@ impl Writer<'_, '_> {
         self.close("}");
     }
 
-    /// Writes a list of sibling nodes, inserting added pivots where their first node is.
-    fn children(&mut self, ids: &[NodeId]) {
-        for &id in ids {
-            match self.plan.wrapped_by.get(&id) {
-                Some(&p) => {
-                    if self.emitted_pivots.insert(p) {
-                        self.pivot(p);
-                    }
-                }
-                None => self.node(id),
+    /// Writes the children a holder has in the written tree.
+    fn children(&mut self, holder: Holder) {
+        let plan = self.plan;
+        for &it in plan.tree.list(holder) {
+            match it {
+                Item::Node(n) => self.node(n),
+                Item::Pivot(p) => self.pivot(p),
             }
         }
     }
@@ -281,9 +351,7 @@ impl Writer<'_, '_> {
         push_vec3(&mut self.out, DVec3::from_array(pivot.center));
         self.out.push('\n');
         self.open("children [");
-        for &n in &pivot.wraps {
-            self.node(n);
-        }
+        self.children(Holder::Pivot(p));
         self.close("]");
         self.close("}");
     }
@@ -307,11 +375,11 @@ impl Writer<'_, '_> {
         }
         let def = self.def_prefix(id);
         match &node.kind {
-            NodeKind::Group(kind) => self.group(&def, kind, &node.children),
+            NodeKind::Group(kind) => self.group(&def, kind, id),
             NodeKind::Transform(t) => {
                 self.open(&format!("{def}Transform {{"));
                 self.transform_fields(t);
-                self.child_list("children", &node.children);
+                self.child_list("children", id);
                 self.close("}");
             }
             NodeKind::Shape { mesh, appearance } => self.shape(id, &def, *mesh, appearance),
@@ -322,16 +390,16 @@ impl Writer<'_, '_> {
         }
     }
 
-    fn child_list(&mut self, field: &str, children: &[NodeId]) {
-        if children.is_empty() {
+    fn child_list(&mut self, field: &str, id: NodeId) {
+        if self.plan.tree.list(Holder::Node(id)).is_empty() {
             return;
         }
         self.open(&format!("{field} ["));
-        self.children(children);
+        self.children(Holder::Node(id));
         self.close("]");
     }
 
-    fn group(&mut self, def: &str, kind: &GroupKind, children: &[NodeId]) {
+    fn group(&mut self, def: &str, kind: &GroupKind, id: NodeId) {
         match kind {
             GroupKind::Group | GroupKind::Inline { .. } => {
                 if let GroupKind::Inline { url } = kind {
@@ -339,30 +407,30 @@ impl Writer<'_, '_> {
                     self.line(&format!("# contents of Inline {u}"));
                 }
                 self.open(&format!("{def}Group {{"));
-                self.child_list("children", children);
+                self.child_list("children", id);
             }
             GroupKind::Switch { which_choice } => {
                 self.open(&format!("{def}Switch {{"));
                 if *which_choice != -1 {
                     self.line(&format!("whichChoice {which_choice}"));
                 }
-                self.child_list("choice", children);
+                self.child_list("choice", id);
             }
             GroupKind::Lod => {
                 self.open(&format!("{def}LOD {{"));
-                self.child_list("level", children);
+                self.child_list("level", id);
             }
             GroupKind::Billboard => {
                 self.open(&format!("{def}Billboard {{"));
-                self.child_list("children", children);
+                self.child_list("children", id);
             }
             GroupKind::Collision => {
                 self.open(&format!("{def}Collision {{"));
-                self.child_list("children", children);
+                self.child_list("children", id);
             }
             GroupKind::Anchor => {
                 self.open(&format!("{def}Anchor {{"));
-                self.child_list("children", children);
+                self.child_list("children", id);
             }
         }
         self.close("}");

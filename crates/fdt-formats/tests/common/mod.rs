@@ -53,7 +53,13 @@ fn mesh(name: Option<&str>, positions: Vec<DVec3>, polys: &[&[u32]]) -> Mesh {
     }
 }
 
-fn add_shape(s: &mut Scene, name: Option<&str>, parent: NodeId, m: Mesh, appearance: Appearance) -> NodeId {
+fn add_shape(
+    s: &mut Scene,
+    name: Option<&str>,
+    parent: NodeId,
+    m: Mesh,
+    appearance: Appearance,
+) -> NodeId {
     let mid = MeshId(s.meshes.len() as u32);
     let mut m = m;
     let id = NodeId(s.nodes.len() as u32);
@@ -168,7 +174,13 @@ pub fn small_scene() -> Scene {
     );
     // The right eye: no names anywhere.
     let right_group = add_node(&mut s, None, Some(head), NodeKind::Group(GroupKind::Group));
-    add_shape(&mut s, None, right_group, mesh(None, tri(-0.35), &[&[0, 1, 2]]), eye_appearance);
+    add_shape(
+        &mut s,
+        None,
+        right_group,
+        mesh(None, tri(-0.35), &[&[0, 1, 2]]),
+        eye_appearance,
+    );
     // A USE of the skin Shape elsewhere, and a node the IR does not model.
     let extra = add_node(
         &mut s,

@@ -62,13 +62,15 @@ fn transform() -> impl Strategy<Value = FaceDefTransform> {
         [coord(), coord(), coord()],
         [coord(), coord(), coord()],
     )
-        .prop_map(|(t, field, rotation, scale, translation)| FaceDefTransform {
-            target: TRANSFORM_TARGETS[t].to_string(),
-            field,
-            rotation,
-            scale,
-            translation,
-        })
+        .prop_map(
+            |(t, field, rotation, scale, translation)| FaceDefTransform {
+                target: TRANSFORM_TARGETS[t].to_string(),
+                field,
+                rotation,
+                scale,
+                translation,
+            },
+        )
 }
 
 /// Random tables: up to 6, each with up to 3 meshes and 2 transforms, sorted by
@@ -85,12 +87,14 @@ pub fn tables() -> impl Strategy<Value = FaceDefTables> {
     .prop_map(|m| FaceDefTables {
         tables: m
             .into_iter()
-            .map(|((fap_id, high_level_select), (meshes, transforms))| FapTable {
-                fap_id,
-                high_level_select,
-                meshes,
-                transforms,
-            })
+            .map(
+                |((fap_id, high_level_select), (meshes, transforms))| FapTable {
+                    fap_id,
+                    high_level_select,
+                    meshes,
+                    transforms,
+                },
+            )
             .collect(),
     })
 }

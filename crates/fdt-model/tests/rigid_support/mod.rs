@@ -23,7 +23,12 @@ pub fn eye_centre(side: f64) -> DVec3 {
     DVec3::new(side * ES0 / 2.0, 0.0, -EYE_R)
 }
 
-pub fn add_node(scene: &mut Scene, name: Option<&str>, parent: Option<NodeId>, kind: NodeKind) -> NodeId {
+pub fn add_node(
+    scene: &mut Scene,
+    name: Option<&str>,
+    parent: Option<NodeId>,
+    kind: NodeKind,
+) -> NodeId {
     let id = NodeId(scene.nodes.len() as u32);
     scene.nodes.push(Node {
         name: name.map(str::to_string),
@@ -83,7 +88,11 @@ pub fn uv_sphere(r: f64, rings: u32, segs: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
         let th = std::f64::consts::PI * f64::from(i) / f64::from(rings);
         for j in 0..segs {
             let ph = 2.0 * std::f64::consts::PI * f64::from(j) / f64::from(segs);
-            p.push(DVec3::new(r * th.sin() * ph.cos(), r * th.cos(), r * th.sin() * ph.sin()));
+            p.push(DVec3::new(
+                r * th.sin() * ph.cos(),
+                r * th.cos(),
+                r * th.sin() * ph.sin(),
+            ));
         }
     }
     p.push(DVec3::new(0.0, -r, 0.0));
@@ -96,7 +105,12 @@ pub fn uv_sphere(r: f64, rings: u32, segs: u32) -> (Vec<DVec3>, Vec<[u32; 3]>) {
     }
     for i in 1..rings - 1 {
         for j in 0..segs {
-            let (a, b, c, d) = (ring(i, j), ring(i, j + 1), ring(i + 1, j), ring(i + 1, j + 1));
+            let (a, b, c, d) = (
+                ring(i, j),
+                ring(i, j + 1),
+                ring(i + 1, j),
+                ring(i + 1, j + 1),
+            );
             t.push([a, b, d]);
             t.push([a, d, c]);
         }
@@ -239,7 +253,14 @@ pub fn head(eye_transforms: bool) -> Head {
                 }
             }
         }
-        for f in [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]] {
+        for f in [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ] {
             tt.push([base + f[0], base + f[1], base + f[2]]);
             tt.push([base + f[0], base + f[2], base + f[3]]);
         }
@@ -307,7 +328,10 @@ pub fn head(eye_transforms: bool) -> Head {
         );
     };
     let h = IRISD0 / 2.0;
-    for (s, up, low, pupil, c1, c2) in [(1.0, (3, 1), (3, 3), (3, 5), (3, 7), (3, 11)), (-1.0, (3, 2), (3, 4), (3, 6), (3, 8), (3, 12))] {
+    for (s, up, low, pupil, c1, c2) in [
+        (1.0, (3, 1), (3, 3), (3, 5), (3, 7), (3, 11)),
+        (-1.0, (3, 2), (3, 4), (3, 6), (3, 8), (3, 12)),
+    ] {
         let c = eye_centre(s);
         vertex_fp(FpId::new(up.0, up.1), c.x, h);
         vertex_fp(FpId::new(low.0, low.1), c.x, -h);

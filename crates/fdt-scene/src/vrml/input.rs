@@ -82,7 +82,11 @@ impl<'s> Loader<'s> {
 
     /// Reads and decodes `path`, adds it to the source map, and pushes it on the Inline stack.
     /// UTF-8 problems are reported into `diags`.
-    pub(super) fn open(&mut self, path: &Path, diags: &mut Diagnostics) -> Result<Opened, LoadError> {
+    pub(super) fn open(
+        &mut self,
+        path: &Path,
+        diags: &mut Diagnostics,
+    ) -> Result<Opened, LoadError> {
         let io = |message: String| LoadError::Io {
             path: path.to_path_buf(),
             message,
@@ -159,18 +163,23 @@ impl<'s> Loader<'s> {
         let canonical = std::fs::canonicalize(&path).unwrap_or_else(|_| path.clone());
         if self.stack.contains(&canonical) {
             diags.push(
-                Diagnostic::error(format!("Inline cycle: `{}` includes itself", path.display()))
-                    .with_code("vrml::inline-cycle")
-                    .with_label(from, span, "this Inline leads back to a file being read")
-                    .with_help("remove the Inline that closes the loop"),
+                Diagnostic::error(format!(
+                    "Inline cycle: `{}` includes itself",
+                    path.display()
+                ))
+                .with_code("vrml::inline-cycle")
+                .with_label(from, span, "this Inline leads back to a file being read")
+                .with_help("remove the Inline that closes the loop"),
             );
             return None;
         }
         if self.stack.len() >= MAX_INLINE_DEPTH {
             diags.push(
-                Diagnostic::error(format!("Inlines are nested more than {MAX_INLINE_DEPTH} deep"))
-                    .with_code("vrml::too-deep")
-                    .with_label(from, span, "too deep"),
+                Diagnostic::error(format!(
+                    "Inlines are nested more than {MAX_INLINE_DEPTH} deep"
+                ))
+                .with_code("vrml::too-deep")
+                .with_label(from, span, "too deep"),
             );
             return None;
         }

@@ -242,6 +242,47 @@ impl<'a> Lexer<'a> {
         Some((start, p))
     }
 
+    /// One pass over the next number when it is a plain float followed by a delimiter: the
+    /// value, cursor moved past it. `None` (cursor after white space only) otherwise; the caller
+    /// then takes the checked path ([`Lexer::scan_number`] and [`parse_float`]).
+    #[inline]
+    pub fn float_fast(&mut self) -> Option<f64> {
+        self.skip_ws();
+        let rest = self.src.get(self.pos..)?;
+        let (v, n) = parse_float_prefix(rest)?;
+        if rest.get(n).is_some_and(|&b| is_number_byte(b)) {
+            return None;
+        }
+        self.pos += n;
+        Some(v)
+    }
+
+    /// Like [`Lexer::float_fast`] for a plain decimal integer of at most 9 digits.
+    #[inline]
+    pub fn int_fast(&mut self) -> Option<i32> {
+        self.skip_ws();
+        let rest = self.src.get(self.pos..)?;
+        let (neg, mut i) = match rest.first() {
+            Some(b'-') => (true, 1),
+            _ => (false, 0),
+        };
+        let first = i;
+        let mut v: i32 = 0;
+        while let Some(&c) = rest.get(i) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 || i - first >= 9 {
+                break;
+            }
+            v = v * 10 + i32::from(d);
+            i += 1;
+        }
+        if i == first || rest.get(i).is_some_and(|&b| is_number_byte(b)) {
+            return None;
+        }
+        self.pos += i;
+        Some(if neg { -v } else { v })
+    }
+
     /// Moves the cursor (used to restore a look-ahead copy's position).
     pub fn set_pos(&mut self, pos: usize) {
         self.pos = pos.min(self.src.len());
@@ -280,10 +321,21 @@ const POW10: [f64; 23] = [
 /// Parses a VRML float (`[+-]digits[.digits][(e|E)[+-]digits]`, digits on either side of the
 /// point); `None` when the bytes are not exactly one such number.
 ///
-/// Correctly rounded: numbers with at most 15 significant digits and a small exponent are
-/// computed exactly with one rounding (Clinger's fast path); the rest go to the standard library.
+/// Correctly rounded: numbers with at most 19 significant digits whose value fits 2^53 and a
+/// small exponent are computed exactly with one rounding (Clinger's fast path); the rest go to
+/// the standard library.
 #[inline]
 pub fn parse_float(b: &[u8]) -> Option<f64> {
+    match parse_float_prefix(b) {
+        Some((v, n)) if n == b.len() => Some(v),
+        _ => None,
+    }
+}
+
+/// Parses the longest prefix of `b` that is a VRML float; returns the value and the number of
+/// bytes it took. `None` when no digits start `b` (after an optional sign).
+#[inline]
+pub fn parse_float_prefix(b: &[u8]) -> Option<(f64, usize)> {
     let mut i = 0;
     let neg = match b.first() {
         Some(b'-') => {
@@ -302,15 +354,15 @@ pub fn parse_float(b: &[u8]) -> Option<f64> {
     let mut digits = 0u32;
     let mut exact = true;
     while let Some(&c) = b.get(i) {
-        if !c.is_ascii_digit() {
+        let d = c.wrapping_sub(b'0');
+        if d > 9 {
             break;
         }
         digits += 1;
-        let d = u64::from(c - b'0');
         if mant == 0 && d == 0 {
             // leading zero: not significant
         } else if sig < 19 {
-            mant = mant * 10 + d;
+            mant = mant * 10 + u64::from(d);
             sig += 1;
         } else {
             exact = false;
@@ -319,58 +371,62 @@ pub fn parse_float(b: &[u8]) -> Option<f64> {
         i += 1;
     }
     if b.get(i) == Some(&b'.') {
-        i += 1;
-        while let Some(&c) = b.get(i) {
-            if !c.is_ascii_digit() {
+        let mut j = i + 1;
+        let mut frac = 0;
+        while let Some(&c) = b.get(j) {
+            let d = c.wrapping_sub(b'0');
+            if d > 9 {
                 break;
             }
-            digits += 1;
-            let d = u64::from(c - b'0');
+            frac += 1;
             if mant == 0 && d == 0 {
                 exp = exp.saturating_sub(1);
             } else if sig < 19 {
-                mant = mant * 10 + d;
+                mant = mant * 10 + u64::from(d);
                 sig += 1;
                 exp = exp.saturating_sub(1);
             } else {
                 exact = false;
             }
-            i += 1;
+            j += 1;
+        }
+        // "5." is a number; a lone "." is not.
+        if digits + frac > 0 {
+            digits += frac;
+            i = j;
         }
     }
     if digits == 0 {
         return None;
     }
     if matches!(b.get(i), Some(b'e' | b'E')) {
-        i += 1;
-        let eneg = match b.get(i) {
+        let mut j = i + 1;
+        let eneg = match b.get(j) {
             Some(b'-') => {
-                i += 1;
+                j += 1;
                 true
             }
             Some(b'+') => {
-                i += 1;
+                j += 1;
                 false
             }
             _ => false,
         };
         let mut e: i32 = 0;
         let mut edigits = 0;
-        while let Some(&c) = b.get(i) {
+        while let Some(&c) = b.get(j) {
             if !c.is_ascii_digit() {
                 break;
             }
             e = e.saturating_mul(10).saturating_add(i32::from(c - b'0'));
             edigits += 1;
-            i += 1;
+            j += 1;
         }
-        if edigits == 0 {
-            return None;
+        // Without exponent digits the `e` is not part of the number.
+        if edigits > 0 {
+            exp = exp.saturating_add(if eneg { -e } else { e });
+            i = j;
         }
-        exp = exp.saturating_add(if eneg { -e } else { e });
-    }
-    if i != b.len() {
-        return None;
     }
     let v = if mant == 0 {
         0.0
@@ -383,10 +439,11 @@ pub fn parse_float(b: &[u8]) -> Option<f64> {
         }
     } else {
         // Rare: long mantissas or big exponents. The syntax is already checked.
-        let s = std::str::from_utf8(b).ok()?;
-        return s.parse::<f64>().ok().filter(|v| v.is_finite());
+        let s = std::str::from_utf8(&b[..i]).ok()?;
+        let v = s.parse::<f64>().ok().filter(|v| v.is_finite())?;
+        return Some((v, i));
     };
-    Some(if neg { -v } else { v })
+    Some((if neg { -v } else { v }, i))
 }
 
 /// Parses a VRML integer: `[+-]digits` or `[+-]0x hexdigits`. Returns it as `i64` so callers can
@@ -439,7 +496,9 @@ mod tests {
         use TokKind::*;
         assert_eq!(
             kinds("DEF a Transform { # c\n translation 1,2 -3e2 }"),
-            vec![Ident, Ident, Ident, LBrace, Ident, Number, Number, Number, RBrace, Eof]
+            vec![
+                Ident, Ident, Ident, LBrace, Ident, Number, Number, Number, RBrace, Eof
+            ]
         );
         assert_eq!(kinds("\"a\\\"b\" \"open"), vec![Str, UnterminatedStr, Eof]);
         assert_eq!(kinds("a.b"), vec![Ident, Dot, Ident, Eof]);
@@ -456,16 +515,50 @@ mod tests {
     #[test]
     fn floats_match_std() {
         for s in [
-            "0", "1", "-1", "+2.5", ".5", "5.", "1e3", "1E-3", "-0.000123", "123456789.123456789",
-            "3.4028235e38", "1e-320", "0.1", "0.30000000000000004", "17976931348623157e292",
-            "00012.5000", "9007199254740993",
+            "0",
+            "1",
+            "-1",
+            "+2.5",
+            ".5",
+            "5.",
+            "1e3",
+            "1E-3",
+            "-0.000123",
+            "123456789.123456789",
+            "3.4028235e38",
+            "1e-320",
+            "0.1",
+            "0.30000000000000004",
+            "17976931348623157e292",
+            "00012.5000",
+            "9007199254740993",
         ] {
             let want: f64 = s.parse().unwrap();
             assert_eq!(parse_float(s.as_bytes()), Some(want), "{s}");
         }
-        for s in ["", "-", ".", "e5", "1e", "1.2.3", "1x", "--1", "inf", "nan", "1e+"] {
+        for s in [
+            "", "-", ".", "e5", "1e", "1.2.3", "1x", "--1", "inf", "nan", "1e+",
+        ] {
             assert_eq!(parse_float(s.as_bytes()), None, "{s}");
         }
+    }
+
+    #[test]
+    fn fast_paths_agree_with_the_checked_ones() {
+        let mut l = Lexer::new(" 1.5, -2e3 7 1e 0x1F 123456789 1234567890 .5]");
+        assert_eq!(l.float_fast(), Some(1.5));
+        assert_eq!(l.float_fast(), Some(-2000.0));
+        assert_eq!(l.int_fast(), Some(7));
+        assert_eq!(l.float_fast(), None, "`1e` is left to the checked path");
+        assert_eq!(l.scan_number().map(|(s, e)| e - s), Some(2));
+        assert_eq!(l.int_fast(), None, "hex is left to the checked path");
+        l.scan_number();
+        assert_eq!(l.int_fast(), Some(123_456_789));
+        assert_eq!(l.int_fast(), None, "ten digits may overflow");
+        l.scan_number();
+        assert_eq!(l.float_fast(), Some(0.5));
+        assert_eq!(l.float_fast(), None);
+        assert_eq!(l.peek_byte(), Some(b']'));
     }
 
     #[test]

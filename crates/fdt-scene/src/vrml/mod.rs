@@ -42,7 +42,7 @@
 //! let shown = sources.render_all(&diags);
 //! assert!(shown.contains("unknown field `coordIndx` in `IndexedFaceSet`"));
 //! assert!(shown.contains("did you mean `coordIndex`?"));
-//! assert!(shown.contains("bad.wrl:2:34"));
+//! assert!(shown.contains("bad.wrl:2:35"));
 //! ```
 //!
 //! # Speed

@@ -19,7 +19,7 @@ pub const MAX_DEPTH: usize = 100;
 /// After this many errors the parser stops and says so.
 pub const MAX_ERRORS: usize = 100;
 /// Upper bound on nodes in one document (guards against exponential PROTO expansion).
-pub const MAX_NODES: usize = 2_000_000;
+pub const MAX_NODES: usize = 500_000;
 
 /// How the parser knows a node type's fields.
 #[derive(Clone, Copy)]
@@ -102,7 +102,10 @@ fn is_keyword(s: &str) -> bool {
 
 /// The candidate closest to `word`, if it is close enough to be a likely typo (edit distance
 /// at most a third of the word's length, as rustc suggests names; case differences are free).
-pub(super) fn nearest<'c>(word: &str, candidates: impl Iterator<Item = &'c str>) -> Option<&'c str> {
+pub(super) fn nearest<'c>(
+    word: &str,
+    candidates: impl Iterator<Item = &'c str>,
+) -> Option<&'c str> {
     let w = word.to_ascii_lowercase();
     let limit = (word.chars().count() / 3).max(1);
     let mut best: Option<(usize, &str)> = None;
@@ -218,8 +221,8 @@ impl<'a> Parser<'a> {
             .unwrap_or(rest.len());
         let line = std::str::from_utf8(&rest[..line_end]).unwrap_or("");
         let span = Span::new(start, start + line_end);
-        if line.starts_with("#VRML V2.0") {
-            if !line["#VRML V2.0".len()..].trim_start().starts_with("utf8") {
+        if let Some(rest) = line.strip_prefix("#VRML V2.0") {
+            if !rest.trim_start().starts_with("utf8") {
                 self.warn(
                     Diagnostic::warning("the VRML header does not say `utf8`")
                         .with_code("vrml::header")
@@ -246,7 +249,11 @@ impl<'a> Parser<'a> {
             self.warn(
                 Diagnostic::warning("missing `#VRML V2.0 utf8` header")
                     .with_code("vrml::header")
-                    .with_label(self.file, Span::new(start, start), "expected the header here")
+                    .with_label(
+                        self.file,
+                        Span::new(start, start),
+                        "expected the header here",
+                    )
                     .with_help("start the file with the line `#VRML V2.0 utf8`"),
             );
         }
@@ -385,21 +392,33 @@ impl<'a> Parser<'a> {
                 if t.kind == TokKind::Ident && self.lx.text(t) == "TO" {
                     self.lx.next_token();
                 } else {
-                    self.unexpected(t, "`TO`", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
+                    self.unexpected(
+                        t,
+                        "`TO`",
+                        Some("write `ROUTE node.eventOut TO node.eventIn`".into()),
+                    );
                     return false;
                 }
             }
             if i % 2 == 1 {
                 let t = self.lx.peek();
                 if t.kind != TokKind::Dot {
-                    self.unexpected(t, "`.`", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
+                    self.unexpected(
+                        t,
+                        "`.`",
+                        Some("write `ROUTE node.eventOut TO node.eventIn`".into()),
+                    );
                     return false;
                 }
                 self.lx.next_token();
             }
             let t = self.lx.peek();
             if t.kind != TokKind::Ident {
-                self.unexpected(t, "a name", Some("write `ROUTE node.eventOut TO node.eventIn`".into()));
+                self.unexpected(
+                    t,
+                    "a name",
+                    Some("write `ROUTE node.eventOut TO node.eventIn`".into()),
+                );
                 return false;
             }
             self.lx.next_token();
@@ -410,10 +429,12 @@ impl<'a> Parser<'a> {
             let (name, nspan) = parts[i].clone();
             if self.lookup_def(&name).is_none() {
                 self.warn(
-                    Diagnostic::warning(format!("ROUTE names `{name}`, which is not DEF'd before it"))
-                        .with_code("vrml::route")
-                        .with_label(self.file, nspan, "unknown node")
-                        .with_note("ROUTEs are ignored by fdt-build"),
+                    Diagnostic::warning(format!(
+                        "ROUTE names `{name}`, which is not DEF'd before it"
+                    ))
+                    .with_code("vrml::route")
+                    .with_label(self.file, nspan, "unknown node")
+                    .with_note("ROUTEs are ignored by fdt-build"),
                 );
             }
         }
@@ -516,14 +537,22 @@ impl<'a> Parser<'a> {
             "DEF" => {
                 let n = self.lx.peek();
                 if n.kind != TokKind::Ident || is_keyword(self.lx.text(n)) {
-                    self.unexpected(n, "a name after DEF", Some("write `DEF name NodeType { … }`".into()));
+                    self.unexpected(
+                        n,
+                        "a name after DEF",
+                        Some("write `DEF name NodeType { … }`".into()),
+                    );
                     return None;
                 }
                 self.lx.next_token();
                 let name = self.lx.text(n).to_string();
                 let ty = self.lx.next_token();
                 if ty.kind != TokKind::Ident {
-                    self.unexpected(ty, "a node type", Some(format!("write `DEF {name} NodeType {{ … }}`")));
+                    self.unexpected(
+                        ty,
+                        "a node type",
+                        Some(format!("write `DEF {name} NodeType {{ … }}`")),
+                    );
                     return None;
                 }
                 let r = self.node(ty, Some((name.clone(), self.tspan(n))), t.start)?;
@@ -535,7 +564,11 @@ impl<'a> Parser<'a> {
             "USE" => {
                 let n = self.lx.peek();
                 if n.kind != TokKind::Ident {
-                    self.unexpected(n, "a name after USE", Some("write `USE name` with a name DEF'd earlier".into()));
+                    self.unexpected(
+                        n,
+                        "a name after USE",
+                        Some("write `USE name` with a name DEF'd earlier".into()),
+                    );
                     return None;
                 }
                 self.lx.next_token();
@@ -552,19 +585,23 @@ impl<'a> Parser<'a> {
                             .last()
                             .map(|s| s.defs.keys().cloned().collect())
                             .unwrap_or_default();
-                        let in_outer = self.scopes.len() > 1
-                            && self.scopes[0].defs.contains_key(name);
+                        let in_outer =
+                            self.scopes.len() > 1 && self.scopes[0].defs.contains_key(name);
                         let help = if in_outer {
                             "a PROTO body cannot USE nodes DEF'd outside it; pass the node in through an interface field".to_string()
-                        } else if let Some(s) = nearest(name, scope_names.iter().map(String::as_str)) {
+                        } else if let Some(s) =
+                            nearest(name, scope_names.iter().map(String::as_str))
+                        {
                             format!("did you mean `{s}`?")
                         } else {
                             "DEF the node (`DEF name Type { … }`) before its first USE".to_string()
                         };
-                        let d = Diagnostic::error(format!("`USE {name}`: no node is DEF'd with this name"))
-                            .with_code("vrml::undefined-use")
-                            .with_label(self.file, span, "undefined name")
-                            .with_help(help);
+                        let d = Diagnostic::error(format!(
+                            "`USE {name}`: no node is DEF'd with this name"
+                        ))
+                        .with_code("vrml::undefined-use")
+                        .with_label(self.file, span, "undefined name")
+                        .with_help(help);
                         self.error(d);
                         None
                     }
@@ -587,7 +624,9 @@ impl<'a> Parser<'a> {
             self.unexpected(
                 lb,
                 &format!("`{{` after the node type `{type_name}`"),
-                Some(format!("a node is written `{type_name} {{ field value … }}`")),
+                Some(format!(
+                    "a node is written `{type_name} {{ field value … }}`"
+                )),
             );
             return None;
         }
@@ -595,7 +634,9 @@ impl<'a> Parser<'a> {
             let d = Diagnostic::error(format!("nodes are nested more than {MAX_DEPTH} deep"))
                 .with_code("vrml::too-deep")
                 .with_label(self.file, self.tspan(ty), "too deep")
-                .with_help("flatten the scene graph; this node and everything inside it is skipped");
+                .with_help(
+                    "flatten the scene graph; this node and everything inside it is skipped",
+                );
             self.error(d);
             self.skip_group();
             return None;
@@ -613,8 +654,14 @@ impl<'a> Parser<'a> {
             let cand = nearest(&type_name, all.into_iter()).map(str::to_string);
             let mut d = Diagnostic::warning(format!("unknown node type `{type_name}`"))
                 .with_code("vrml::unknown-node")
-                .with_label(self.file, self.tspan(ty), "not a VRML97 or MPEG-4 face node")
-                .with_note("its fields are read without type checks and it is not part of the scene");
+                .with_label(
+                    self.file,
+                    self.tspan(ty),
+                    "not a VRML97 or MPEG-4 face node",
+                )
+                .with_note(
+                    "its fields are read without type checks and it is not part of the scene",
+                );
             d = match cand {
                 Some(c) => d.with_help(format!("did you mean `{c}`?")),
                 None => d.with_help("declare it with PROTO or EXTERNPROTO before use"),
@@ -648,7 +695,9 @@ impl<'a> Parser<'a> {
                     if self.statement_keyword(t) {
                         continue;
                     }
-                    if is_script && matches!(text, "field" | "exposedField" | "eventIn" | "eventOut") {
+                    if is_script
+                        && matches!(text, "field" | "exposedField" | "eventIn" | "eventOut")
+                    {
                         self.lx.next_token();
                         self.script_decl(t, &mut fields);
                         continue;
@@ -759,21 +808,29 @@ impl<'a> Parser<'a> {
         }
         let value_start = self.lx.peek().start;
         let value = match decl {
-            Some((access, ty)) if access.has_value() => match self.value(ty, spec, fname, type_name) {
-                Some(v) => v,
-                None => {
-                    self.recover_in_node(spec);
-                    return;
+            Some((access, ty)) if access.has_value() => {
+                match self.value(ty, spec, fname, type_name) {
+                    Some(v) => v,
+                    None => {
+                        self.recover_in_node(spec);
+                        return;
+                    }
                 }
-            },
+            }
             Some((access, ty)) => {
                 let d = Diagnostic::error(format!(
                     "`{fname}` is an {} of `{type_name}`; it cannot be given a value",
                     access.keyword()
                 ))
                 .with_code("vrml::event-value")
-                .with_label(self.file, self.tspan(name), format!("{} {}", access.keyword(), ty.name()))
-                .with_help("events are connected with ROUTE (or IS inside a PROTO); remove this value");
+                .with_label(
+                    self.file,
+                    self.tspan(name),
+                    format!("{} {}", access.keyword(), ty.name()),
+                )
+                .with_help(
+                    "events are connected with ROUTE (or IS inside a PROTO); remove this value",
+                );
                 self.error(d);
                 self.generic_value();
                 return;
@@ -793,7 +850,10 @@ impl<'a> Parser<'a> {
                                 .collect(),
                             _ => names.clone(),
                         };
-                        format!("the fields of `{type_name}` are: {}", with_values.join(", "))
+                        format!(
+                            "the fields of `{type_name}` are: {}",
+                            with_values.join(", ")
+                        )
                     }
                 };
                 let d = Diagnostic::error(format!("unknown field `{fname}` in `{type_name}`"))
@@ -808,10 +868,12 @@ impl<'a> Parser<'a> {
         let value_span = self.span(value_start.min(self.lx.pos()), self.lx.pos());
         let fname = fname.to_string();
         if let Some(prev) = fields.iter().position(|f| f.name == fname) {
-            let d = Diagnostic::warning(format!("field `{fname}` is given twice; the last value is used"))
-                .with_code("vrml::duplicate-field")
-                .with_label(self.file, self.tspan(name), "given again here")
-                .with_label(self.file, fields[prev].name_span, "first given here");
+            let d = Diagnostic::warning(format!(
+                "field `{fname}` is given twice; the last value is used"
+            ))
+            .with_code("vrml::duplicate-field")
+            .with_label(self.file, self.tspan(name), "given again here")
+            .with_label(self.file, fields[prev].name_span, "first given here");
             self.warn(d);
             fields.remove(prev);
         }
@@ -844,23 +906,44 @@ impl<'a> Parser<'a> {
         let Some(proto) = self.template_of else {
             let d = Diagnostic::error("`IS` is only allowed inside a PROTO body")
                 .with_code("vrml::is-outside-proto")
-                .with_label(self.file, self.span(name.start, target.end), "not in a PROTO")
+                .with_label(
+                    self.file,
+                    self.span(name.start, target.end),
+                    "not in a PROTO",
+                )
                 .with_help("give the field a value instead");
             self.error(d);
             return;
         };
-        let iface = self.doc.protos.get(proto).and_then(|p| p.decl(&iname)).map(|d| (d.access, d.ty));
+        let iface = self
+            .doc
+            .protos
+            .get(proto)
+            .and_then(|p| p.decl(&iname))
+            .map(|d| (d.access, d.ty));
         let Some((iacc, ity)) = iface else {
-            let names: Vec<String> = self.doc.protos.get(proto).map(|p| p.interface.iter().map(|d| d.name.clone()).collect()).unwrap_or_default();
-            let pname = self.doc.protos.get(proto).map(|p| p.name.clone()).unwrap_or_default();
+            let names: Vec<String> = self
+                .doc
+                .protos
+                .get(proto)
+                .map(|p| p.interface.iter().map(|d| d.name.clone()).collect())
+                .unwrap_or_default();
+            let pname = self
+                .doc
+                .protos
+                .get(proto)
+                .map(|p| p.name.clone())
+                .unwrap_or_default();
             let help = match nearest(&iname, names.iter().map(String::as_str)) {
                 Some(c) => format!("did you mean `{c}`?"),
                 None => format!("declare `{iname}` in the interface of PROTO `{pname}`"),
             };
-            let d = Diagnostic::error(format!("`{iname}` is not in the interface of PROTO `{pname}`"))
-                .with_code("vrml::is-unknown")
-                .with_label(self.file, self.tspan(target), "not declared")
-                .with_help(help);
+            let d = Diagnostic::error(format!(
+                "`{iname}` is not in the interface of PROTO `{pname}`"
+            ))
+            .with_code("vrml::is-unknown")
+            .with_label(self.file, self.tspan(target), "not declared")
+            .with_help(help);
             self.error(d);
             return;
         };
@@ -890,8 +973,10 @@ impl<'a> Parser<'a> {
             None if matches!(spec, Spec::Unknown) => {}
             None => {
                 let names = self.spec_names(spec);
-                let help = nearest(&fname, names.iter().map(String::as_str))
-                    .map_or_else(|| format!("`{type_name}` has no such field or event"), |c| format!("did you mean `{c}`?"));
+                let help = nearest(&fname, names.iter().map(String::as_str)).map_or_else(
+                    || format!("`{type_name}` has no such field or event"),
+                    |c| format!("did you mean `{c}`?"),
+                );
                 let d = Diagnostic::error(format!("unknown field `{fname}` in `{type_name}`"))
                     .with_code("vrml::unknown-field")
                     .with_label(self.file, self.tspan(name), "unknown field")
@@ -935,7 +1020,11 @@ impl<'a> Parser<'a> {
         let mut out = Vec::new();
         let lb = self.lx.peek();
         if lb.kind != TokKind::LBracket {
-            self.unexpected(lb, "`[` starting the interface", Some("write `PROTO Name [ field SFFloat x 0 ] { … }`".into()));
+            self.unexpected(
+                lb,
+                "`[` starting the interface",
+                Some("write `PROTO Name [ field SFFloat x 0 ] { … }`".into()),
+            );
             return out;
         }
         self.lx.next_token();
@@ -949,7 +1038,11 @@ impl<'a> Parser<'a> {
                 TokKind::Eof | TokKind::RBrace => {
                     let d = Diagnostic::error("unclosed `[` of an interface declaration")
                         .with_code("vrml::unclosed")
-                        .with_label(self.file, self.tspan(t), format!("found {} here", self.describe(t)))
+                        .with_label(
+                            self.file,
+                            self.tspan(t),
+                            format!("found {} here", self.describe(t)),
+                        )
                         .with_label(self.file, self.tspan(lb), "this `[` is never closed")
                         .with_help("add the missing `]`");
                     self.error(d);
@@ -973,7 +1066,11 @@ impl<'a> Parser<'a> {
                 }
                 _ => {
                     self.lx.next_token();
-                    self.unexpected(t, "`field`, `exposedField`, `eventIn`, `eventOut` or `]`", None);
+                    self.unexpected(
+                        t,
+                        "`field`, `exposedField`, `eventIn`, `eventOut` or `]`",
+                        None,
+                    );
                     self.skip_to_decl();
                 }
             }
@@ -989,7 +1086,10 @@ impl<'a> Parser<'a> {
             match t.kind {
                 TokKind::Eof | TokKind::RBracket | TokKind::RBrace => return,
                 TokKind::Ident
-                    if matches!(self.lx.text(t), "field" | "exposedField" | "eventIn" | "eventOut") =>
+                    if matches!(
+                        self.lx.text(t),
+                        "field" | "exposedField" | "eventIn" | "eventOut"
+                    ) =>
                 {
                     return;
                 }
@@ -1009,8 +1109,11 @@ impl<'a> Parser<'a> {
             "eventIn" => Access::EventIn,
             "eventOut" => Access::EventOut,
             other => {
-                let help = nearest(other, ["field", "exposedField", "eventIn", "eventOut"].into_iter())
-                    .map(|c| format!("did you mean `{c}`?"));
+                let help = nearest(
+                    other,
+                    ["field", "exposedField", "eventIn", "eventOut"].into_iter(),
+                )
+                .map(|c| format!("did you mean `{c}`?"));
                 self.unexpected(kw, "`field`, `exposedField`, `eventIn` or `eventOut`", help);
                 return None;
             }
@@ -1024,7 +1127,8 @@ impl<'a> Parser<'a> {
         let Some(ty) = ty else {
             let help = if tt.kind == TokKind::Ident {
                 let s = self.lx.text(tt).to_string();
-                nearest(&s, FieldType::ALL.iter().map(|t| t.name())).map(|c| format!("did you mean `{c}`?"))
+                nearest(&s, FieldType::ALL.iter().map(|t| t.name()))
+                    .map(|c| format!("did you mean `{c}`?"))
             } else {
                 None
             };
@@ -1084,13 +1188,23 @@ impl<'a> Parser<'a> {
             self.describe(t)
         ))
         .with_code("vrml::type")
-        .with_label(self.file, self.tspan(t), format!("expected {}", ty.shape_hint()))
+        .with_label(
+            self.file,
+            self.tspan(t),
+            format!("expected {}", ty.shape_hint()),
+        )
         .with_help(format!("`{field}` is an {} field", ty.name()));
         self.error(d);
     }
 
     /// A value of type `ty`; `None` after an error has been reported (the caller recovers).
-    pub(super) fn value(&mut self, ty: FieldType, spec: Spec, field: &str, node: &str) -> Option<FieldValue> {
+    pub(super) fn value(
+        &mut self,
+        ty: FieldType,
+        spec: Spec,
+        field: &str,
+        node: &str,
+    ) -> Option<FieldValue> {
         use FieldType as T;
         use FieldValue as V;
         let c = Ctx { ty, field, node };
@@ -1112,12 +1226,42 @@ impl<'a> Parser<'a> {
             T::SFNode => V::SFNode(self.sf_node(&c)?),
             T::MFBool => V::MFBool(self.mf(&c, spec, |p, c| p.sf_bool(c))?),
             T::MFInt32 => V::MFInt32(self.mf_int(&c, spec)?),
-            T::MFFloat => V::MFFloat(self.mf_floats::<1>(&c, spec)?.into_iter().map(|[a]| a).collect()),
-            T::MFDouble => V::MFDouble(self.mf_floats::<1>(&c, spec)?.into_iter().map(|[a]| a).collect()),
-            T::MFTime => V::MFTime(self.mf_floats::<1>(&c, spec)?.into_iter().map(|[a]| a).collect()),
-            T::MFVec2f => V::MFVec2f(self.mf_floats::<2>(&c, spec)?.into_iter().map(DVec2::from_array).collect()),
-            T::MFVec3f => V::MFVec3f(self.mf_floats::<3>(&c, spec)?.into_iter().map(DVec3::from_array).collect()),
-            T::MFColor => V::MFColor(self.mf_floats::<3>(&c, spec)?.into_iter().map(DVec3::from_array).collect()),
+            T::MFFloat => V::MFFloat(
+                self.mf_floats::<1>(&c, spec)?
+                    .into_iter()
+                    .map(|[a]| a)
+                    .collect(),
+            ),
+            T::MFDouble => V::MFDouble(
+                self.mf_floats::<1>(&c, spec)?
+                    .into_iter()
+                    .map(|[a]| a)
+                    .collect(),
+            ),
+            T::MFTime => V::MFTime(
+                self.mf_floats::<1>(&c, spec)?
+                    .into_iter()
+                    .map(|[a]| a)
+                    .collect(),
+            ),
+            T::MFVec2f => V::MFVec2f(
+                self.mf_floats::<2>(&c, spec)?
+                    .into_iter()
+                    .map(DVec2::from_array)
+                    .collect(),
+            ),
+            T::MFVec3f => V::MFVec3f(
+                self.mf_floats::<3>(&c, spec)?
+                    .into_iter()
+                    .map(DVec3::from_array)
+                    .collect(),
+            ),
+            T::MFColor => V::MFColor(
+                self.mf_floats::<3>(&c, spec)?
+                    .into_iter()
+                    .map(DVec3::from_array)
+                    .collect(),
+            ),
             T::MFRotation => V::MFRotation(self.mf_floats::<4>(&c, spec)?),
             T::MFString => V::MFString(self.mf(&c, spec, |p, c| p.sf_string(c))?),
             T::MFNode => V::MFNode(self.mf_node(&c)?),
@@ -1232,7 +1376,11 @@ impl<'a> Parser<'a> {
                 self.lx.next_token();
                 let d = Diagnostic::error("unterminated string")
                     .with_code("vrml::unterminated-string")
-                    .with_label(self.file, Span::new(t.start, t.start + 1), "this string is never closed")
+                    .with_label(
+                        self.file,
+                        Span::new(t.start, t.start + 1),
+                        "this string is never closed",
+                    )
                     .with_help("add the closing `\"` (write `\\\"` for a quote inside a string)");
                 self.error(d);
                 None
@@ -1252,8 +1400,14 @@ impl<'a> Parser<'a> {
         if w < 0 || h < 0 || !(0..=4).contains(&n) {
             let d = Diagnostic::error(format!("SFImage header `{w} {h} {n}` is invalid"))
                 .with_code("vrml::image")
-                .with_label(self.file, Span::new(start.saturating_sub(1), start), "after this")
-                .with_help("write width height components (components 1 to 4), then width*height pixels");
+                .with_label(
+                    self.file,
+                    Span::new(start.saturating_sub(1), start),
+                    "after this",
+                )
+                .with_help(
+                    "write width height components (components 1 to 4), then width*height pixels",
+                );
             self.error(d);
             return None;
         }
@@ -1295,12 +1449,19 @@ impl<'a> Parser<'a> {
                 let help = if t.kind == TokKind::LBracket {
                     format!("`{}` holds a single node: remove the `[ ]`", c.field)
                 } else {
-                    format!("`{}` is an SFNode field: write a node, `USE name` or NULL", c.field)
+                    format!(
+                        "`{}` is an SFNode field: write a node, `USE name` or NULL",
+                        c.field
+                    )
                 };
-                let d = Diagnostic::error(format!("expected a node for `{}`, found {}", c.field, self.describe(t)))
-                    .with_code("vrml::type")
-                    .with_label(self.file, self.tspan(t), "expected a node")
-                    .with_help(help);
+                let d = Diagnostic::error(format!(
+                    "expected a node for `{}`, found {}",
+                    c.field,
+                    self.describe(t)
+                ))
+                .with_code("vrml::type")
+                .with_label(self.file, self.tspan(t), "expected a node")
+                .with_help(help);
                 self.error(d);
                 None
             }
@@ -1315,7 +1476,11 @@ impl<'a> Parser<'a> {
             TokKind::Eof | TokKind::RBrace => {
                 let d = Diagnostic::error(format!("unclosed `[` in `{}`", c.field))
                     .with_code("vrml::unclosed")
-                    .with_label(self.file, self.tspan(t), format!("found {} before `]`", self.describe(t)))
+                    .with_label(
+                        self.file,
+                        self.tspan(t),
+                        format!("found {} before `]`", self.describe(t)),
+                    )
                     .with_label(self.file, self.tspan(lb), "this `[` is never closed")
                     .with_help("add the missing `]`");
                 self.error(d);
@@ -1357,7 +1522,12 @@ impl<'a> Parser<'a> {
     }
 
     /// A generic MF value: `[ sf* ]` or one `sf`.
-    fn mf<T>(&mut self, c: &Ctx, spec: Spec, mut one: impl FnMut(&mut Self, &Ctx) -> Option<T>) -> Option<Vec<T>> {
+    fn mf<T>(
+        &mut self,
+        c: &Ctx,
+        spec: Spec,
+        mut one: impl FnMut(&mut Self, &Ctx) -> Option<T>,
+    ) -> Option<Vec<T>> {
         let lb = self.lx.peek();
         if lb.kind != TokKind::LBracket {
             return one(self, c).map(|v| vec![v]);
@@ -1401,7 +1571,12 @@ impl<'a> Parser<'a> {
         let mut out: Vec<[f64; N]> = Vec::new();
         loop {
             let mut v = [0.0; N];
+            #[allow(clippy::needless_range_loop)] // `k` also says how much of a value was read
             for k in 0..N {
+                if let Some(x) = self.lx.float_fast() {
+                    v[k] = x;
+                    continue;
+                }
                 match self.lx.scan_number() {
                     Some((s, e)) => match parse_float(&self.lx.src()[s..e]) {
                         Some(x) => v[k] = x,
@@ -1425,8 +1600,16 @@ impl<'a> Parser<'a> {
                                 c.ty.name()
                             ))
                             .with_code("vrml::type")
-                            .with_label(self.file, Span::new(at - 1, at), "incomplete value before `]`")
-                            .with_help(format!("`{}` holds {}", c.field, c.ty.shape_hint()));
+                            .with_label(
+                                self.file,
+                                Span::new(at - 1, at),
+                                "incomplete value before `]`",
+                            )
+                            .with_help(format!(
+                                "`{}` holds {}",
+                                c.field,
+                                c.ty.shape_hint()
+                            ));
                             self.error(d);
                             return None;
                         }
@@ -1446,22 +1629,18 @@ impl<'a> Parser<'a> {
         let lb = self.lx.next_token();
         let mut out = Vec::new();
         loop {
+            if let Some(v) = self.lx.int_fast() {
+                out.push(v);
+                continue;
+            }
             match self.lx.scan_number() {
-                Some((s, e)) => {
-                    // Fast path for plain decimal integers.
-                    let b = &self.lx.src()[s..e];
-                    let v = match fast_int(b) {
-                        Some(v) => v,
-                        None => match self.int_at(s, e, c) {
-                            Some(v) => v,
-                            None => {
-                                self.skip_to_close(spec);
-                                return None;
-                            }
-                        },
-                    };
-                    out.push(v);
-                }
+                Some((s, e)) => match self.int_at(s, e, c) {
+                    Some(v) => out.push(v),
+                    None => {
+                        self.skip_to_close(spec);
+                        return None;
+                    }
+                },
                 None => {
                     if self.lx.peek_byte() == Some(b']') {
                         self.lx.next_token();
@@ -1484,10 +1663,17 @@ impl<'a> Parser<'a> {
             }
             TokKind::Ident => return Some(self.node_statement().into_iter().collect()),
             _ => {
-                let d = Diagnostic::error(format!("expected nodes for `{}`, found {}", c.field, self.describe(lb)))
-                    .with_code("vrml::type")
-                    .with_label(self.file, self.tspan(lb), "expected `[` or a node")
-                    .with_help(format!("`{}` is an MFNode field: write `[ Node {{ … }} … ]`", c.field));
+                let d = Diagnostic::error(format!(
+                    "expected nodes for `{}`, found {}",
+                    c.field,
+                    self.describe(lb)
+                ))
+                .with_code("vrml::type")
+                .with_label(self.file, self.tspan(lb), "expected `[` or a node")
+                .with_help(format!(
+                    "`{}` is an MFNode field: write `[ Node {{ … }} … ]`",
+                    c.field
+                ));
                 self.error(d);
                 return None;
             }
@@ -1577,7 +1763,11 @@ impl<'a> Parser<'a> {
                         TokKind::Eof | TokKind::RBrace => {
                             let d = Diagnostic::error("unclosed `[`")
                                 .with_code("vrml::unclosed")
-                                .with_label(self.file, self.tspan(t), format!("found {} before `]`", self.describe(t)))
+                                .with_label(
+                                    self.file,
+                                    self.tspan(t),
+                                    format!("found {} before `]`", self.describe(t)),
+                                )
                                 .with_label(self.file, self.tspan(lb), "this `[` is never closed")
                                 .with_help("add the missing `]`");
                             self.error(d);
@@ -1643,7 +1833,9 @@ impl<'a> Parser<'a> {
         match t.kind {
             TokKind::Number => {
                 self.lx.next_token();
-                match parse_float(self.lx.text(t).as_bytes()).or_else(|| parse_int(self.lx.text(t).as_bytes()).map(|v| v as f64)) {
+                match parse_float(self.lx.text(t).as_bytes())
+                    .or_else(|| parse_int(self.lx.text(t).as_bytes()).map(|v| v as f64))
+                {
                     Some(v) => Some(Atom::Number(v)),
                     None => {
                         let d = Diagnostic::error(format!("{} is not a number", self.describe(t)))
@@ -1676,25 +1868,4 @@ struct Ctx<'c> {
     ty: FieldType,
     field: &'c str,
     node: &'c str,
-}
-
-/// Plain `-?digits` up to 9 digits (always fits an `i32`); `None` sends the caller to the
-/// checked path.
-#[inline]
-fn fast_int(b: &[u8]) -> Option<i32> {
-    let (neg, d) = match b.first() {
-        Some(b'-') => (true, &b[1..]),
-        _ => (false, b),
-    };
-    if d.is_empty() || d.len() > 9 {
-        return None;
-    }
-    let mut v: i32 = 0;
-    for &c in d {
-        if !c.is_ascii_digit() {
-            return None;
-        }
-        v = v * 10 + i32::from(c - b'0');
-    }
-    Some(if neg { -v } else { v })
 }

@@ -68,7 +68,11 @@ impl Parser<'_> {
         if body.is_empty() {
             let d = Diagnostic::warning(format!("PROTO `{name}` has an empty body"))
                 .with_code("vrml::empty-proto")
-                .with_label(self.file, self.tspan(name_tok), "instances of it display nothing")
+                .with_label(
+                    self.file,
+                    self.tspan(name_tok),
+                    "instances of it display nothing",
+                )
                 .with_help("a PROTO body needs at least one node (VRML97 §4.8.3)");
             self.warn(d);
         }
@@ -139,12 +143,89 @@ impl Parser<'_> {
     }
 
     /// Expands instance `inst` of PROTO `decl`: a copy of the body's first node.
+    ///
+    /// Iterative (no recursion, whatever the depth): the template nodes reachable from the
+    /// body's first node are put in post-order, then copied children first, so every reference
+    /// between templates can be re-linked to an existing copy.
     pub(super) fn expand(&mut self, decl: usize, inst: NodeId) -> Option<NodeRef> {
         let first = self.doc.protos.get(decl)?.body.first().copied()?;
         let inst_fields = self.doc.nodes.get(inst.0 as usize)?.fields.clone();
-        let mut map = BTreeMap::new();
-        let id = self.copy_template(first.id, decl, &inst_fields, &mut map, 0)?;
-        Some(NodeRef { id, use_span: None })
+        let order = self.template_post_order(first.id, decl);
+        let mut map: BTreeMap<NodeId, NodeId> = BTreeMap::new();
+        for id in order {
+            let node = self.doc.nodes.get(id.0 as usize)?.clone();
+            let remap = |r: NodeRef, map: &BTreeMap<NodeId, NodeId>| match map.get(&r.id) {
+                Some(&n) => NodeRef { id: n, ..r },
+                None => r,
+            };
+            let mut fields = Vec::with_capacity(node.fields.len());
+            for f in node.fields {
+                let value = match f.value {
+                    FieldValue::Is { ref name, .. } => {
+                        match self.substitute(decl, name, &inst_fields) {
+                            Some(v) => v,
+                            None => continue, // an event, or an EXTERNPROTO field without value
+                        }
+                    }
+                    FieldValue::SFNode(Some(r)) => FieldValue::SFNode(Some(remap(r, &map))),
+                    FieldValue::MFNode(rs) => {
+                        FieldValue::MFNode(rs.into_iter().map(|r| remap(r, &map)).collect())
+                    }
+                    v => v,
+                };
+                fields.push(Field { value, ..f });
+            }
+            let proto = node.proto.map(|p| ProtoInstance {
+                decl: p.decl,
+                expansion: p.expansion.map(|e| remap(e, &map)),
+            });
+            let copy = Node {
+                fields,
+                proto,
+                template_of: self.template_of,
+                ..node
+            };
+            let new = self.push_node(copy)?;
+            map.insert(id, new);
+        }
+        map.get(&first.id).map(|&id| NodeRef { id, use_span: None })
+    }
+
+    /// The templates of PROTO `decl` reachable from `root`, each once, children before parents.
+    fn template_post_order(&self, root: NodeId, decl: usize) -> Vec<NodeId> {
+        let is_template = |id: NodeId| {
+            self.doc
+                .nodes
+                .get(id.0 as usize)
+                .is_some_and(|n| n.template_of == Some(decl))
+        };
+        let mut order = Vec::new();
+        let mut seen = std::collections::BTreeSet::new();
+        let mut stack = vec![(root, false)];
+        while let Some((id, children_done)) = stack.pop() {
+            if children_done {
+                order.push(id);
+                continue;
+            }
+            if !is_template(id) || !seen.insert(id) {
+                continue;
+            }
+            stack.push((id, true));
+            let Some(node) = self.doc.nodes.get(id.0 as usize) else {
+                continue;
+            };
+            let refs = node
+                .fields
+                .iter()
+                .flat_map(|f| f.value.node_refs().iter().map(|r| r.id))
+                .chain(node.proto.and_then(|p| p.expansion).map(|e| e.id));
+            for r in refs {
+                if !seen.contains(&r) {
+                    stack.push((r, false));
+                }
+            }
+        }
+        order
     }
 
     fn substitute(&self, decl: usize, name: &str, inst: &[Field]) -> Option<FieldValue> {
@@ -156,96 +237,5 @@ impl Parser<'_> {
             .get(decl)
             .and_then(|p| p.decl(name))
             .and_then(|d| d.default.clone())
-    }
-
-    fn copy_template(
-        &mut self,
-        id: NodeId,
-        decl: usize,
-        inst: &[Field],
-        map: &mut BTreeMap<NodeId, NodeId>,
-        depth: usize,
-    ) -> Option<NodeId> {
-        if let Some(&n) = map.get(&id) {
-            return Some(n);
-        }
-        if depth > 4 * MAX_DEPTH {
-            return None;
-        }
-        let node = self.doc.nodes.get(id.0 as usize)?.clone();
-        let mut fields = Vec::with_capacity(node.fields.len());
-        for f in node.fields {
-            let value = match f.value {
-                FieldValue::Is { ref name, .. } => match self.substitute(decl, name, inst) {
-                    Some(v) => v,
-                    None => continue,
-                },
-                v => v,
-            };
-            let value = self.copy_refs(value, decl, inst, map, depth)?;
-            fields.push(Field { value, ..f });
-        }
-        let proto = match node.proto {
-            Some(p) => Some(ProtoInstance {
-                decl: p.decl,
-                expansion: match p.expansion {
-                    Some(e) => Some(self.copy_ref(e, decl, inst, map, depth)?),
-                    None => None,
-                },
-            }),
-            None => None,
-        };
-        let copy = Node {
-            fields,
-            proto,
-            template_of: self.template_of,
-            ..node
-        };
-        let new = self.push_node(copy)?;
-        map.insert(id, new);
-        Some(new)
-    }
-
-    fn copy_ref(
-        &mut self,
-        r: NodeRef,
-        decl: usize,
-        inst: &[Field],
-        map: &mut BTreeMap<NodeId, NodeId>,
-        depth: usize,
-    ) -> Option<NodeRef> {
-        let is_template = self
-            .doc
-            .nodes
-            .get(r.id.0 as usize)
-            .is_some_and(|n| n.template_of == Some(decl));
-        if !is_template {
-            return Some(r);
-        }
-        let id = self.copy_template(r.id, decl, inst, map, depth + 1)?;
-        Some(NodeRef { id, ..r })
-    }
-
-    fn copy_refs(
-        &mut self,
-        v: FieldValue,
-        decl: usize,
-        inst: &[Field],
-        map: &mut BTreeMap<NodeId, NodeId>,
-        depth: usize,
-    ) -> Option<FieldValue> {
-        Some(match v {
-            FieldValue::SFNode(Some(r)) => {
-                FieldValue::SFNode(Some(self.copy_ref(r, decl, inst, map, depth)?))
-            }
-            FieldValue::MFNode(rs) => {
-                let mut out = Vec::with_capacity(rs.len());
-                for r in rs {
-                    out.push(self.copy_ref(r, decl, inst, map, depth)?);
-                }
-                FieldValue::MFNode(out)
-            }
-            v => v,
-        })
     }
 }

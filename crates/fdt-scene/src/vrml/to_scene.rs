@@ -18,7 +18,7 @@ use glam::{DVec2, DVec3};
 use std::collections::BTreeMap;
 
 /// Deepest scene-graph recursion (PROTO expansions and Inlines included).
-const MAX_SCENE_DEPTH: usize = 256;
+const MAX_SCENE_DEPTH: usize = 2 * super::parser::MAX_DEPTH;
 
 /// Converts a parsed document to a scene. `text` is the source the document was parsed from
 /// (used to point diagnostics at single array elements).
@@ -43,8 +43,9 @@ pub fn to_scene(doc: &Document, text: &str) -> (Scene, Diagnostics) {
         diags: Diagnostics::new(),
         loader: None,
         depth: 0,
+        too_deep: false,
     };
-    let roots = b.convert_document(doc, text, None, None);
+    let roots = b.convert_document(doc, text, None);
     b.scene.roots = roots;
     (b.scene, b.diags)
 }
@@ -61,8 +62,9 @@ pub(super) fn to_scene_with(
         diags: Diagnostics::new(),
         loader: Some(loader),
         depth: 0,
+        too_deep: false,
     };
-    let roots = b.convert_document(doc, text, None, None);
+    let roots = b.convert_document(doc, text, None);
     b.scene.roots = roots;
     (b.scene, b.diags)
 }
@@ -72,6 +74,8 @@ struct Builder<'l, 's> {
     diags: Diagnostics,
     loader: Option<&'l mut Loader<'s>>,
     depth: usize,
+    /// Set once the depth limit has been reported (it is reported once).
+    too_deep: bool,
 }
 
 /// Per-document memo tables: AST node → what it became.
@@ -162,7 +166,6 @@ impl Builder<'_, '_> {
         doc: &Document,
         text: &str,
         parent: Option<NodeId>,
-        _url: Option<&str>,
     ) -> Vec<NodeId> {
         let mut ctx = DocCtx {
             doc,
@@ -180,7 +183,13 @@ impl Builder<'_, '_> {
         out
     }
 
-    fn children_of(&mut self, ctx: &mut DocCtx, node: &ast::Node, field: &str, parent: NodeId) -> Vec<NodeId> {
+    fn children_of(
+        &mut self,
+        ctx: &mut DocCtx,
+        node: &ast::Node,
+        field: &str,
+        parent: NodeId,
+    ) -> Vec<NodeId> {
         let mut out = Vec::new();
         if let Some(v) = ctx.doc.field(node, field) {
             for r in v.as_nodes().to_vec() {
@@ -191,19 +200,31 @@ impl Builder<'_, '_> {
     }
 
     /// Converts one children-field entry, appending what it becomes to `out`.
-    fn convert(&mut self, ctx: &mut DocCtx, r: NodeRef, parent: Option<NodeId>, out: &mut Vec<NodeId>) {
+    fn convert(
+        &mut self,
+        ctx: &mut DocCtx,
+        r: NodeRef,
+        parent: Option<NodeId>,
+        out: &mut Vec<NodeId>,
+    ) {
         if self.depth >= MAX_SCENE_DEPTH {
-            if let Some(n) = ctx.doc.get(r.id) {
+            if !std::mem::replace(&mut self.too_deep, true)
+                && let Some(n) = ctx.doc.get(r.id)
+            {
                 self.diags.push(
-                    Diagnostic::error(format!("the scene graph is nested more than {MAX_SCENE_DEPTH} deep"))
-                        .with_code("vrml::too-deep")
-                        .with_label(ctx.doc.file, n.type_span, "too deep")
-                        .with_help("flatten the scene graph (deep PROTO or Inline nesting?)"),
+                    Diagnostic::error(format!(
+                        "the scene graph is nested more than {MAX_SCENE_DEPTH} deep"
+                    ))
+                    .with_code("vrml::too-deep")
+                    .with_label(ctx.doc.file, n.type_span, "too deep")
+                    .with_help("flatten the scene graph (deep PROTO or Inline nesting?)"),
                 );
             }
             return;
         }
-        let Some(inst) = ctx.doc.get(r.id) else { return };
+        let Some(inst) = ctx.doc.get(r.id) else {
+            return;
+        };
         // A USE of something already converted: a reference node.
         if let Some(use_span) = r.use_span
             && let Some(&orig) = ctx.nodes.get(&r.id)
@@ -220,7 +241,9 @@ impl Builder<'_, '_> {
             out.push(id);
             return;
         }
-        let Some(node) = resolve(ctx.doc, r) else { return };
+        let Some(node) = resolve(ctx.doc, r) else {
+            return;
+        };
         let name = inst.def_name.clone().or_else(|| node.def_name.clone());
         let span = Some(ctx.src(inst.span));
         let mk = |kind: NodeKind| Node {
@@ -235,8 +258,17 @@ impl Builder<'_, '_> {
         let group_field = match node.type_name.as_str() {
             "Group" => Some((GroupKind::Group, "children")),
             "Switch" => {
-                let which = ctx.doc.field(node, "whichChoice").and_then(FieldValue::as_i32).unwrap_or(-1);
-                Some((GroupKind::Switch { which_choice: which }, "choice"))
+                let which = ctx
+                    .doc
+                    .field(node, "whichChoice")
+                    .and_then(FieldValue::as_i32)
+                    .unwrap_or(-1);
+                Some((
+                    GroupKind::Switch {
+                        which_choice: which,
+                    },
+                    "choice",
+                ))
             }
             "LOD" => Some((GroupKind::Lod, "level")),
             "Billboard" => Some((GroupKind::Billboard, "children")),
@@ -295,24 +327,43 @@ impl Builder<'_, '_> {
                     || matches!(t, "IndexedFaceSet" | "IndexedLineSet" | "PointSet" | "Text") =>
                 {
                     self.diags.push(
-                        Diagnostic::warning(format!("`{t}` must be the geometry of a Shape; it is ignored here"))
-                            .with_code("vrml::misplaced-node")
-                            .with_label(ctx.doc.file, node.type_span, "not a children node")
-                            .with_help(format!("write `Shape {{ geometry {t} {{ … }} }}`")),
+                        Diagnostic::warning(format!(
+                            "`{t}` must be the geometry of a Shape; it is ignored here"
+                        ))
+                        .with_code("vrml::misplaced-node")
+                        .with_label(ctx.doc.file, node.type_span, "not a children node")
+                        .with_help(format!("write `Shape {{ geometry {t} {{ … }} }}`")),
                     );
                     None
                 }
                 t if matches!(
                     t,
-                    "Appearance" | "Material" | "ImageTexture" | "PixelTexture" | "MovieTexture" | "Coordinate"
-                        | "Normal" | "TextureCoordinate" | "Color" | "TextureTransform" | "FontStyle"
-                        | "FaceDefTables" | "FaceDefMesh" | "FaceDefTransform"
+                    "Appearance"
+                        | "Material"
+                        | "ImageTexture"
+                        | "PixelTexture"
+                        | "MovieTexture"
+                        | "Coordinate"
+                        | "Normal"
+                        | "TextureCoordinate"
+                        | "Color"
+                        | "TextureTransform"
+                        | "FontStyle"
+                        | "FaceDefTables"
+                        | "FaceDefMesh"
+                        | "FaceDefTransform"
                 ) =>
                 {
                     self.diags.push(
-                        Diagnostic::warning(format!("`{t}` is not a children node; it is ignored here"))
-                            .with_code("vrml::misplaced-node")
-                            .with_label(ctx.doc.file, node.type_span, "not a children node"),
+                        Diagnostic::warning(format!(
+                            "`{t}` is not a children node; it is ignored here"
+                        ))
+                        .with_code("vrml::misplaced-node")
+                        .with_label(
+                            ctx.doc.file,
+                            node.type_span,
+                            "not a children node",
+                        ),
                     );
                     None
                 }
@@ -344,7 +395,13 @@ impl Builder<'_, '_> {
     }
 
     /// `Face { fdp FDP { faceSceneGraph [...] } }` (or a bare FDP): its scene graph in place.
-    fn face(&mut self, ctx: &mut DocCtx, node: &ast::Node, parent: Option<NodeId>, out: &mut Vec<NodeId>) {
+    fn face(
+        &mut self,
+        ctx: &mut DocCtx,
+        node: &ast::Node,
+        parent: Option<NodeId>,
+        out: &mut Vec<NodeId>,
+    ) {
         if ctx.in_face {
             self.diags.push(
                 Diagnostic::warning("a Face inside a Face's scene graph is ignored")
@@ -354,9 +411,11 @@ impl Builder<'_, '_> {
             return;
         }
         let fdp = if node.type_name == "Face" {
+            // SFNode in MPEG-4; the plain-VRML97 flavour may declare it MFNode so that
+            // browsers render the FDP's PROTO body.
             ctx.doc
                 .field(node, "fdp")
-                .and_then(FieldValue::as_node)
+                .and_then(|v| v.as_nodes().first().copied())
                 .and_then(|r| resolve(ctx.doc, r))
         } else {
             Some(node)
@@ -368,9 +427,12 @@ impl Builder<'_, '_> {
             .unwrap_or_default();
         if graph.is_empty() {
             self.diags.push(
-                Diagnostic::warning(format!("`{}` has no faceSceneGraph: it adds no geometry", node.type_name))
-                    .with_code("vrml::empty-face")
-                    .with_label(ctx.doc.file, node.type_span, "no geometry"),
+                Diagnostic::warning(format!(
+                    "`{}` has no faceSceneGraph: it adds no geometry",
+                    node.type_name
+                ))
+                .with_code("vrml::empty-face")
+                .with_label(ctx.doc.file, node.type_span, "no geometry"),
             );
             return;
         }
@@ -381,7 +443,13 @@ impl Builder<'_, '_> {
         ctx.in_face = false;
     }
 
-    fn inline(&mut self, ctx: &mut DocCtx, urls: &[String], span: Span, group: NodeId) -> Vec<NodeId> {
+    fn inline(
+        &mut self,
+        ctx: &mut DocCtx,
+        urls: &[String],
+        span: Span,
+        group: NodeId,
+    ) -> Vec<NodeId> {
         let Some(loader) = self.loader.as_deref_mut() else {
             self.diags.push(
                 Diagnostic::warning("Inline is not resolved here")
@@ -395,7 +463,7 @@ impl Builder<'_, '_> {
         let Some(inl) = loaded else {
             return Vec::new();
         };
-        let ch = self.convert_document(&inl.doc, &inl.text, Some(group), None);
+        let ch = self.convert_document(&inl.doc, &inl.text, Some(group));
         if let Some(l) = self.loader.as_deref_mut() {
             l.done(&inl);
         }
@@ -404,10 +472,16 @@ impl Builder<'_, '_> {
 
     fn appearance(&mut self, ctx: &mut DocCtx, shape: &ast::Node) -> Appearance {
         let mut out = Appearance::default();
-        let Some(ar) = ctx.doc.field(shape, "appearance").and_then(FieldValue::as_node) else {
+        let Some(ar) = ctx
+            .doc
+            .field(shape, "appearance")
+            .and_then(FieldValue::as_node)
+        else {
             return out;
         };
-        let Some(app) = resolve(ctx.doc, ar) else { return out };
+        let Some(app) = resolve(ctx.doc, ar) else {
+            return out;
+        };
         if app.type_name != "Appearance" {
             self.wrong_node(ctx, app, "appearance", "an Appearance");
             return out;
@@ -420,7 +494,11 @@ impl Builder<'_, '_> {
                 out.material = Some(match ctx.materials.get(&mr.id) {
                     Some(&id) => id,
                     None => {
-                        let mat = material(ctx.doc, m, ctx.doc.get(mr.id).and_then(|n| n.def_name.clone()));
+                        let mat = material(
+                            ctx.doc,
+                            m,
+                            ctx.doc.get(mr.id).and_then(|n| n.def_name.clone()),
+                        );
                         let id = MaterialId(self.scene.materials.len() as u32);
                         self.scene.materials.push(mat);
                         ctx.materials.insert(mr.id, id);
@@ -446,8 +524,14 @@ impl Builder<'_, '_> {
                                 .and_then(FieldValue::as_strings)
                                 .map(|v| v.into_iter().map(str::to_string).collect())
                                 .unwrap_or_default(),
-                            repeat_s: d.field(t, "repeatS").and_then(FieldValue::as_bool).unwrap_or(true),
-                            repeat_t: d.field(t, "repeatT").and_then(FieldValue::as_bool).unwrap_or(true),
+                            repeat_s: d
+                                .field(t, "repeatS")
+                                .and_then(FieldValue::as_bool)
+                                .unwrap_or(true),
+                            repeat_t: d
+                                .field(t, "repeatT")
+                                .and_then(FieldValue::as_bool)
+                                .unwrap_or(true),
                         };
                         let id = TextureId(self.scene.textures.len() as u32);
                         self.scene.textures.push(tex);
@@ -457,9 +541,12 @@ impl Builder<'_, '_> {
                 });
             } else {
                 self.diags.push(
-                    Diagnostic::warning(format!("`{}` textures are not kept; only ImageTexture is", t.type_name))
-                        .with_code("vrml::texture-unsupported")
-                        .with_label(ctx.doc.file, t.type_span, "texture dropped"),
+                    Diagnostic::warning(format!(
+                        "`{}` textures are not kept; only ImageTexture is",
+                        t.type_name
+                    ))
+                    .with_code("vrml::texture-unsupported")
+                    .with_label(ctx.doc.file, t.type_span, "texture dropped"),
                 );
             }
         }
@@ -468,15 +555,26 @@ impl Builder<'_, '_> {
 
     fn wrong_node(&mut self, ctx: &DocCtx, n: &ast::Node, field: &str, want: &str) {
         self.diags.push(
-            Diagnostic::error(format!("`{field}` holds a `{}`; it must be {want} node", n.type_name))
-                .with_code("vrml::node-type")
-                .with_label(ctx.doc.file, n.type_span, format!("expected {want}"))
-                .with_help(format!("put {want} node in `{field}`")),
+            Diagnostic::error(format!(
+                "`{field}` holds a `{}`; it must be {want} node",
+                n.type_name
+            ))
+            .with_code("vrml::node-type")
+            .with_label(ctx.doc.file, n.type_span, format!("expected {want}"))
+            .with_help(format!("put {want} node in `{field}`")),
         );
     }
 
-    fn shape_geometry(&mut self, ctx: &mut DocCtx, shape: &ast::Node, shape_id: NodeId) -> Option<MeshId> {
-        let gr = ctx.doc.field(shape, "geometry").and_then(FieldValue::as_node)?;
+    fn shape_geometry(
+        &mut self,
+        ctx: &mut DocCtx,
+        shape: &ast::Node,
+        shape_id: NodeId,
+    ) -> Option<MeshId> {
+        let gr = ctx
+            .doc
+            .field(shape, "geometry")
+            .and_then(FieldValue::as_node)?;
         let g = resolve(ctx.doc, gr)?;
         match g.type_name.as_str() {
             "IndexedFaceSet" => {
@@ -492,18 +590,27 @@ impl Builder<'_, '_> {
             }
             t if GEOMETRY_PRIMITIVES.contains(&t) || t == "Text" => {
                 self.diags.push(
-                    Diagnostic::warning(format!("`{t}` geometry is not modelled; this Shape has no mesh"))
-                        .with_code("vrml::primitive-geometry")
-                        .with_label(ctx.doc.file, g.type_span, "primitive geometry dropped")
-                        .with_help("export the object as an IndexedFaceSet if it should be animated"),
+                    Diagnostic::warning(format!(
+                        "`{t}` geometry is not modelled; this Shape has no mesh"
+                    ))
+                    .with_code("vrml::primitive-geometry")
+                    .with_label(ctx.doc.file, g.type_span, "primitive geometry dropped")
+                    .with_help("export the object as an IndexedFaceSet if it should be animated"),
                 );
                 None
             }
             "IndexedLineSet" | "PointSet" => {
                 self.diags.push(
-                    Diagnostic::warning(format!("`{}` has no faces; this Shape has no mesh", g.type_name))
-                        .with_code("vrml::primitive-geometry")
-                        .with_label(ctx.doc.file, g.type_span, "lines and points are dropped"),
+                    Diagnostic::warning(format!(
+                        "`{}` has no faces; this Shape has no mesh",
+                        g.type_name
+                    ))
+                    .with_code("vrml::primitive-geometry")
+                    .with_label(
+                        ctx.doc.file,
+                        g.type_span,
+                        "lines and points are dropped",
+                    ),
                 );
                 None
             }
@@ -515,7 +622,14 @@ impl Builder<'_, '_> {
     }
 
     /// Reads an index field (`coordIndex` …) into polygons, checking every index against `n`.
-    fn polygons(&mut self, ctx: &DocCtx, ifs: &ast::Node, field: &str, n: usize, what: &str) -> Polygons {
+    fn polygons(
+        &mut self,
+        ctx: &DocCtx,
+        ifs: &ast::Node,
+        field: &str,
+        n: usize,
+        what: &str,
+    ) -> Polygons {
         let mut polys = Polygons::default();
         let Some(f) = ifs.field(field) else {
             return polys;
@@ -541,7 +655,11 @@ impl Builder<'_, '_> {
                     let help = if n == 0 {
                         format!("the {what} list is empty")
                     } else {
-                        format!("indices run from 0 to {} ({} {what}); -1 ends a polygon", n - 1, n)
+                        format!(
+                            "indices run from 0 to {} ({} {what}); -1 ends a polygon",
+                            n - 1,
+                            n
+                        )
                     };
                     self.diags.push(
                         Diagnostic::error(format!("`{field}` index {i} is out of range"))
@@ -559,22 +677,35 @@ impl Builder<'_, '_> {
         }
         if bad > 5 {
             self.diags.push(
-                Diagnostic::error(format!("{} more `{field}` indices are out of range", bad - 5))
-                    .with_code("vrml::index-range")
-                    .with_label(ctx.doc.file, f.name_span, "in this field"),
+                Diagnostic::error(format!(
+                    "{} more `{field}` indices are out of range",
+                    bad - 5
+                ))
+                .with_code("vrml::index-range")
+                .with_label(ctx.doc.file, f.name_span, "in this field"),
             );
         }
         polys
     }
 
-    fn mesh(&mut self, ctx: &DocCtx, ifs: &ast::Node, name: Option<String>, shape: NodeId) -> Option<Mesh> {
+    fn mesh(
+        &mut self,
+        ctx: &DocCtx,
+        ifs: &ast::Node,
+        name: Option<String>,
+        shape: NodeId,
+    ) -> Option<Mesh> {
         let d = ctx.doc;
         let sub = |field: &str, ty: &str| -> Option<(&ast::Node, Option<String>)> {
             let r = d.field(ifs, field).and_then(FieldValue::as_node)?;
             let n = resolve(d, r)?;
             (n.type_name == ty).then(|| (n, d.get(r.id).and_then(|x| x.def_name.clone())))
         };
-        for (field, ty) in [("coord", "Coordinate"), ("texCoord", "TextureCoordinate"), ("normal", "Normal")] {
+        for (field, ty) in [
+            ("coord", "Coordinate"),
+            ("texCoord", "TextureCoordinate"),
+            ("normal", "Normal"),
+        ] {
             if let Some(r) = d.field(ifs, field).and_then(FieldValue::as_node)
                 && let Some(n) = resolve(d, r)
                 && n.type_name != ty
@@ -584,7 +715,10 @@ impl Builder<'_, '_> {
         }
         let (positions, coord_name) = match sub("coord", "Coordinate") {
             Some((c, name)) => (
-                d.field(c, "point").and_then(FieldValue::as_vec3s).map(<[DVec3]>::to_vec).unwrap_or_default(),
+                d.field(c, "point")
+                    .and_then(FieldValue::as_vec3s)
+                    .map(<[DVec3]>::to_vec)
+                    .unwrap_or_default(),
                 name,
             ),
             None => {
@@ -597,9 +731,12 @@ impl Builder<'_, '_> {
                 return None;
             }
         };
+        let errors_before = self.diags.error_count();
         let polygons = self.polygons(ctx, ifs, "coordIndex", positions.len(), "points");
         let small = polygons.iter().filter(|p| p.len() < 3).count();
+        // After out-of-range errors the short polygons are a consequence, not news.
         if small > 0
+            && self.diags.error_count() == errors_before
             && let Some(f) = ifs.field("coordIndex")
         {
             self.diags.push(
@@ -610,19 +747,38 @@ impl Builder<'_, '_> {
             );
         }
         let tex_coords: Vec<DVec2> = sub("texCoord", "TextureCoordinate")
-            .and_then(|(n, _)| d.field(n, "point").and_then(FieldValue::as_vec2s).map(<[DVec2]>::to_vec))
+            .and_then(|(n, _)| {
+                d.field(n, "point")
+                    .and_then(FieldValue::as_vec2s)
+                    .map(<[DVec2]>::to_vec)
+            })
             .unwrap_or_default();
         let normals: Vec<DVec3> = sub("normal", "Normal")
-            .and_then(|(n, _)| d.field(n, "vector").and_then(FieldValue::as_vec3s).map(<[DVec3]>::to_vec))
+            .and_then(|(n, _)| {
+                d.field(n, "vector")
+                    .and_then(FieldValue::as_vec3s)
+                    .map(<[DVec3]>::to_vec)
+            })
             .unwrap_or_default();
-        let tex_coord_index = self.corner_index(ctx, ifs, "texCoordIndex", tex_coords.len(), "texture coordinates", &polygons);
-        let normal_per_vertex = d.field(ifs, "normalPerVertex").and_then(FieldValue::as_bool).unwrap_or(true);
+        let tex_coord_index = self.corner_index(
+            ctx,
+            ifs,
+            "texCoordIndex",
+            tex_coords.len(),
+            "texture coordinates",
+            &polygons,
+        );
+        let normal_per_vertex = d
+            .field(ifs, "normalPerVertex")
+            .and_then(FieldValue::as_bool)
+            .unwrap_or(true);
         let normal_index = if normal_per_vertex {
             self.corner_index(ctx, ifs, "normalIndex", normals.len(), "normals", &polygons)
         } else {
             None
         };
-        if tex_coord_index.is_none() && !tex_coords.is_empty() && tex_coords.len() < positions.len() {
+        if tex_coord_index.is_none() && !tex_coords.is_empty() && tex_coords.len() < positions.len()
+        {
             self.diags.push(
                 Diagnostic::error(format!(
                     "{} texture coordinates for {} points and no texCoordIndex",
@@ -652,7 +808,10 @@ impl Builder<'_, '_> {
             ccw: b("ccw", true),
             solid: b("solid", true),
             convex: b("convex", true),
-            crease_angle: d.field(ifs, "creaseAngle").and_then(FieldValue::as_f64).unwrap_or(0.0),
+            crease_angle: d
+                .field(ifs, "creaseAngle")
+                .and_then(FieldValue::as_f64)
+                .unwrap_or(0.0),
             morph_targets: Vec::new(),
             span: Some(ctx.src(ifs.span)),
         })
@@ -674,7 +833,8 @@ impl Builder<'_, '_> {
             return None;
         }
         let p = self.polygons(ctx, ifs, field, n, what);
-        let same = p.len() == coords.len() && p.iter().zip(coords.iter()).all(|(a, b)| a.len() == b.len());
+        let same =
+            p.len() == coords.len() && p.iter().zip(coords.iter()).all(|(a, b)| a.len() == b.len());
         if !same {
             self.diags.push(
                 Diagnostic::error(format!("`{field}` does not match `coordIndex` polygon for polygon"))

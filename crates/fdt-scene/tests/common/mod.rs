@@ -32,7 +32,10 @@ pub fn instances(scene: &Scene) -> Vec<(MeshId, DMat4)> {
             NodeKind::Transform(t) => m * t.matrix(),
             _ => m,
         };
-        if let NodeKind::Shape { mesh: Some(mesh), .. } = node.kind {
+        if let NodeKind::Shape {
+            mesh: Some(mesh), ..
+        } = node.kind
+        {
             out.push((mesh, m));
         }
         let children = match node.use_of {
@@ -41,7 +44,10 @@ pub fn instances(scene: &Scene) -> Vec<(MeshId, DMat4)> {
         };
         // A Switch draws only its chosen child.
         if let NodeKind::Group(fdt_scene::GroupKind::Switch { which_choice }) = node.kind {
-            if let Some(&c) = usize::try_from(which_choice).ok().and_then(|i| children.get(i)) {
+            if let Some(&c) = usize::try_from(which_choice)
+                .ok()
+                .and_then(|i| children.get(i))
+            {
                 walk(scene, c, m, out, depth + 1);
             }
             return;

@@ -1,0 +1,188 @@
+//! Visemes and expressions compiled on the shipped models: no triangle flips at full
+//! intensity, and at full intensity every feature point moves as the sum of the low-level
+//! FAPs at their amplitudes (each FAP's own FP by amplitude × FAPU along its direction).
+
+use fdt_model::{CompileOptions, Compiled, compile};
+use fdt_semantics::standard::standard;
+use fdt_semantics::{FaceModel, FpSource};
+use fdt_table::{FapTable, eval_mesh_table};
+use glam::DVec3;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn load(model: &str, semantics: &str) -> FaceModel {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut sources = fdt_diag::SourceMap::new();
+    let (scene, _) = fdt_scene::load::load(&root.join(model), &mut sources).unwrap();
+    let (sem, _) = fdt_semantics::load_semantics(&root.join(semantics), &mut sources).unwrap();
+    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
+}
+
+fn compiled(m: &FaceModel) -> Compiled {
+    compile(m, &CompileOptions::default())
+}
+
+/// Offsets (local) per mesh label of the given tables at the given amplitudes.
+fn offsets(m: &FaceModel, parts: &[(&FapTable, f64)]) -> BTreeMap<String, Vec<[f64; 3]>> {
+    let mut out: BTreeMap<String, Vec<[f64; 3]>> = BTreeMap::new();
+    for (t, f) in parts {
+        for mt in &t.meshes {
+            let Some(id) = (0..m.scene.meshes.len())
+                .map(|i| fdt_scene::MeshId(i as u32))
+                .find(|id| m.scene.mesh_label(*id) == mt.target)
+            else {
+                continue;
+            };
+            let n = m.scene.mesh(id).positions.len();
+            let o = out
+                .entry(mt.target.clone())
+                .or_insert_with(|| vec![[0.0; 3]; n]);
+            eval_mesh_table(mt, *f, o).unwrap();
+        }
+    }
+    out
+}
+
+fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
+    let mut n = 0;
+    for i in 0..m.scene.meshes.len() {
+        let id = fdt_scene::MeshId(i as u32);
+        let Some(o) = off.get(&m.scene.mesh_label(id)) else {
+            continue;
+        };
+        let mesh = m.scene.mesh(id);
+        let p1: Vec<DVec3> = mesh
+            .positions
+            .iter()
+            .zip(o)
+            .map(|(p, d)| *p + DVec3::from_array(*d))
+            .collect();
+        for t in &mesh.triangles {
+            let nrm = |p: &[DVec3]| {
+                let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
+                (b - a).cross(c - a)
+            };
+            let (n0, n1) = (nrm(&mesh.positions), nrm(&p1));
+            if n0.length() > 1e-12 && n0.dot(n1) <= 0.0 {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+fn check(m: &FaceModel, c: &Compiled, model: &str) {
+    let std = standard();
+    let low: BTreeMap<u8, &FapTable> = c
+        .tables
+        .tables
+        .iter()
+        .filter(|t| t.fap_id >= 3)
+        .map(|t| (t.fap_id, t))
+        .collect();
+    let mut checked = 0;
+    for (fap_id, defs) in [(1u8, &std.visemes), (2u8, &std.expressions)] {
+        for d in defs.iter().filter(|d| d.number != 0) {
+            let Some(hl) = c
+                .tables
+                .tables
+                .iter()
+                .find(|t| t.fap_id == fap_id && t.high_level_select == d.number)
+            else {
+                continue;
+            };
+            let full = offsets(m, &[(hl, 63.0)]);
+            let parts: Vec<(&FapTable, f64)> = d
+                .faps
+                .iter()
+                .filter_map(|(n, a)| low.get(n).map(|t| (*t, f64::from(*a))))
+                .collect();
+            let sum = offsets(m, &parts);
+            // Combining adds no fold-over: the viseme flips exactly the triangles that its
+            // low-level FAPs applied together flip (the low-level tables own the rest; the
+            // coverage report lists those).
+            assert_eq!(
+                flips(m, &full),
+                flips(m, &sum),
+                "{model}: {} {} folds triangles its low-level FAPs do not",
+                fap_id,
+                d.name
+            );
+            // Every vertex, feature points included, moves as the sum of the low-level FAPs.
+            let max = sum
+                .values()
+                .flatten()
+                .map(|o| DVec3::from_array(*o).length())
+                .fold(0.0, f64::max);
+            for (target, s) in &sum {
+                let h = &full[target];
+                for (a, b) in h.iter().zip(s) {
+                    let e = (DVec3::from_array(*a) - DVec3::from_array(*b)).length();
+                    assert!(
+                        e <= 1e-5 * max.max(1.0),
+                        "{model}: {} on {target}: off by {e}",
+                        d.name
+                    );
+                }
+            }
+            // Each FAP's own FP, moved by its own table at its amplitude: amplitude × FAPU along
+            // the FAP's direction (the sum above then holds it in the combination).
+            for (n, a) in &d.faps {
+                let (Some(t), Some(entry), Some(def)) =
+                    (low.get(n), m.fap_table.get(*n), std.fap(*n))
+                else {
+                    continue;
+                };
+                let (Some(fp), Some(dir)) = (entry.fp, def.direction.vector()) else {
+                    continue;
+                };
+                if entry.kind == fdt_semantics::fap_impl::MoveKind::Transform {
+                    continue;
+                }
+                let Some(FpSource::Vertex { mesh, vertex }) =
+                    m.feature_points.get(&fp).map(|f| f.source.clone())
+                else {
+                    continue;
+                };
+                let own = offsets(m, &[(t, f64::from(*a))]);
+                let Some(o) = own.get(&m.scene.mesh_label(mesh)) else {
+                    continue;
+                };
+                let lin = glam::DMat3::from_mat4(m.scene.mesh_world_matrix(mesh));
+                let dw = lin * DVec3::from_array(o[vertex as usize]);
+                let along = dw.dot(m.frame.dir_to_world(dir));
+                let want = f64::from(*a) * m.fapu.get(entry.fapu);
+                assert!(
+                    (along - want).abs() <= 0.01 * want.abs() + 1e-9,
+                    "{model}: {} FAP {n} at {a}: FP {fp} moved {along}, want {want}",
+                    d.name
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 20, "{model}: only {checked} FP checks");
+}
+
+#[test]
+fn reference_head_visemes_and_expressions() {
+    let m = load(
+        "models/reference-head/reference-head.wrl",
+        "models/reference-head/semantics.toml",
+    );
+    let c = compiled(&m);
+    let hl = c.tables.tables.iter().filter(|t| t.fap_id <= 2).count();
+    assert_eq!(hl, 20, "14 visemes and 6 expressions");
+    check(&m, &c, "reference-head");
+}
+
+#[test]
+fn mediapipe_visemes_and_expressions() {
+    let m = load(
+        "models/mediapipe-face/mediapipe-face.obj",
+        "models/mediapipe-face/semantics.toml",
+    );
+    let c = compiled(&m);
+    assert!(c.tables.tables.iter().filter(|t| t.fap_id <= 2).count() >= 18);
+    check(&m, &c, "mediapipe-face");
+}

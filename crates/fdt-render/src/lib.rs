@@ -1,0 +1,3 @@
+//! Software previews of faces (in progress).
+
+pub mod pose;
