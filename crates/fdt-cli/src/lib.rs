@@ -27,6 +27,11 @@
 //! ```
 
 mod atomic;
+pub mod batch;
+pub mod cache;
+pub mod depfile;
+pub mod manifest;
+pub mod messages;
 
 pub use atomic::write_atomic;
 pub use fdt_formats::Format;
@@ -147,29 +152,48 @@ pub fn compile(model: &FaceModel, opts: &CompileOptions) -> Compiled {
     fdt_model::compile(model, opts)
 }
 
-/// The output model the writers take: scene, tables, feature points, inserted pivots.
-pub fn output_model<'a>(model: &'a FaceModel, compiled: &'a Compiled) -> fdt_formats::OutputModel<'a> {
-    let mut out = fdt_formats::OutputModel::new(model.name.clone(), &model.scene, &compiled.tables);
+/// The scene as the outputs write it: the input scene with the pivot Transforms the modelers
+/// asked for inserted (eyeball and head rotations need a Transform whose `center` is the pivot).
+///
+/// Pivots that wrap the same nodes nest in list order, the first outermost; the geometry is
+/// unchanged, since a Transform with only a `center` is the identity.
+pub fn output_scene(model: &FaceModel, compiled: &Compiled) -> Result<fdt_scene::Scene, Failure> {
+    let mut scene = model.scene.clone();
+    fdt_model::pivot::insert_pivots(&mut scene, &compiled.added_pivots)
+        .map_err(|e| Failure::Output(e.to_string()))?;
+    Ok(scene)
+}
+
+/// The output model the writers take: the output scene, tables and feature points.
+pub fn output_model<'a>(
+    model: &'a FaceModel,
+    scene: &'a fdt_scene::Scene,
+    compiled: &'a Compiled,
+) -> fdt_formats::OutputModel<'a> {
+    let mut out = fdt_formats::OutputModel::new(model.name.clone(), scene, &compiled.tables);
     out.feature_points = model
         .feature_points
         .iter()
         .map(|(id, fp)| (id.to_string(), fp.position.to_array()))
         .collect();
-    out.pivots = compiled
-        .added_pivots
-        .iter()
-        .map(|p| fdt_formats::AddedPivot {
-            name: p.name.clone(),
-            center: p.center.to_array(),
-            wraps: p.wraps.clone(),
-        })
-        .collect();
     out
 }
 
-/// Serialises a compiled model in `format`.
+/// Serialises a compiled model in `format` (a `.fdt` gets an all-zero `input_hash`).
 pub fn render_output(model: &FaceModel, compiled: &Compiled, format: Format) -> Result<Vec<u8>, Failure> {
-    let out = output_model(model, compiled);
+    render_output_with_hash(model, compiled, format, [0; 32])
+}
+
+/// Serialises a compiled model in `format`; a `.fdt` carries `input_hash` in its header (the
+/// build key of [`cache::build_key`], which incremental builds compare).
+pub fn render_output_with_hash(
+    model: &FaceModel,
+    compiled: &Compiled,
+    format: Format,
+    input_hash: [u8; 32],
+) -> Result<Vec<u8>, Failure> {
+    let scene = output_scene(model, compiled)?;
+    let out = output_model(model, &scene, compiled);
     let err = |e: &dyn std::fmt::Display| Failure::Output(e.to_string());
     match format {
         Format::Fdt => {
@@ -188,7 +212,7 @@ pub fn render_output(model: &FaceModel, compiled: &Compiled, format: Format) -> 
                 .collect();
             let counts_ref: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
             let meta = fdt_table::FdtMeta {
-                input_hash: [0; 32],
+                input_hash,
                 tool_version: TOOL_VERSION,
                 model_name: &model.name,
                 vertex_counts: &counts_ref,
@@ -205,9 +229,9 @@ pub fn render_output(model: &FaceModel, compiled: &Compiled, format: Format) -> 
             .map(String::into_bytes)
             .map_err(|e| err(&e)),
         Format::Json => Ok(fdt_formats::json::write(&out).into_bytes()),
-        Format::Glb | Format::Gltf => Err(Failure::Output(format!(
-            "the {} writer is not available in this build",
-            format.name()
-        ))),
+        Format::Glb => fdt_formats::gltf_out::write_glb_model(&out).map_err(|e| err(&e)),
+        Format::Gltf => fdt_formats::gltf_out::write_gltf_json_model(&out)
+            .map(String::into_bytes)
+            .map_err(|e| err(&e)),
     }
 }

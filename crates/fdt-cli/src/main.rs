@@ -6,7 +6,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod generate;
 mod play;
+mod progress;
 mod render_cmd;
 
 /// Compile MPEG-4 FaceDefTables for a face mesh.
@@ -37,6 +39,11 @@ enum Command {
     Play(play::PlayArgs),
     /// Draw the neutral face, the six expressions and the 14 visemes as PNG, with a montage.
     Render(render_cmd::RenderArgs),
+    /// Build many models (a manifest, or MODEL SEMANTICS pairs) in parallel and incrementally.
+    Batch(progress::BatchArgs),
+    /// Generate shell completions or man pages.
+    #[command(hide = true)]
+    Generate(generate::GenerateArgs),
 }
 
 #[derive(Args, Debug)]
@@ -62,6 +69,9 @@ struct BuildArgs {
     /// Also print the modelers' notes (interval borders chosen, pivots inserted, FAPs left out).
     #[arg(short, long)]
     verbose: bool,
+    /// Write a make/ninja depfile listing every input the build read.
+    #[arg(long, value_name = "FILE")]
+    depfile: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -91,6 +101,8 @@ fn main() -> ExitCode {
         Some(Command::Inspect(a)) => inspect(&a),
         Some(Command::Play(a)) => play::run(&a),
         Some(Command::Render(a)) => render_cmd::run(&a),
+        Some(Command::Batch(a)) => progress::run(&a),
+        Some(Command::Generate(a)) => generate::run(&a, <Cli as clap::CommandFactory>::command()),
         None => build(&cli.build),
     };
     ExitCode::from(code as u8)
@@ -180,6 +192,11 @@ fn build(a: &BuildArgs) -> i32 {
         }
     } else if let Err(e) = fdt_build::write_atomic(output, &bytes) {
         return usage_error(&format!("cannot write {}: {e}", output.display()));
+    }
+    if let Some(dep) = &a.depfile
+        && let Err(e) = fdt_build::depfile::write(dep, std::slice::from_ref(output), &session.inputs)
+    {
+        return usage_error(&format!("cannot write {}: {e}", dep.display()));
     }
     if a.verbose && !a.quiet {
         for n in &compiled.notes {

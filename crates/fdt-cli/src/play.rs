@@ -129,6 +129,10 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
+    if let Some(parent) = a.output.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| Failure::Io(format!("cannot create {}: {e}", parent.display())))?;
+    }
     let what = match ext.as_deref() {
         Some("glb") => {
             let bytes = animated_glb(&scene, tables, &ev, &frames, fps)?;

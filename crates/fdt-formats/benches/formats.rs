@@ -15,7 +15,11 @@ fn model() -> (Scene, FaceDefTables) {
     let mut positions = Vec::new();
     for y in 0..n {
         for x in 0..n {
-            positions.push(DVec3::new(f64::from(x) * 0.013, f64::from(y) * 0.017, (f64::from(x * y) * 1e-4).sin()));
+            positions.push(DVec3::new(
+                f64::from(x) * 0.013,
+                f64::from(y) * 0.017,
+                (f64::from(x * y) * 1e-4).sin(),
+            ));
         }
     }
     let mut polygons = Polygons::default();
@@ -55,7 +59,9 @@ fn model() -> (Scene, FaceDefTables) {
     let tables = FaceDefTables {
         tables: (3..63u8)
             .map(|f| {
-                let indices: Vec<u32> = (0..2000).map(|k| (k * 17 + u32::from(f) * 101) % (n * n)).collect();
+                let indices: Vec<u32> = (0..2000)
+                    .map(|k| (k * 17 + u32::from(f) * 101) % (n * n))
+                    .collect();
                 let displacements = (0..indices.len() * 3)
                     .map(|k| {
                         let v = (k as f32 * 0.37 + f32::from(f)).sin() * 1e-3;
@@ -86,7 +92,9 @@ fn bench(c: &mut Criterion) {
     let js = json::write(&m);
     let mut g = c.benchmark_group("formats");
     g.sample_size(10);
-    g.bench_function("wrl_write", |b| b.iter(|| black_box(mpeg4_vrml::write(&m, Flavour::Wrl).unwrap())));
+    g.bench_function("wrl_write", |b| {
+        b.iter(|| black_box(mpeg4_vrml::write(&m, Flavour::Wrl).unwrap()))
+    });
     g.bench_function("wrl_read", |b| {
         b.iter(|| {
             let mut s = SourceMap::new();
@@ -95,7 +103,9 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.bench_function("json_write", |b| b.iter(|| black_box(json::write(&m))));
-    g.bench_function("json_read", |b| b.iter(|| black_box(json::read(&js).unwrap())));
+    g.bench_function("json_read", |b| {
+        b.iter(|| black_box(json::read(&js).unwrap()))
+    });
     g.finish();
     eprintln!("sizes: wrl {} bytes, json {} bytes", wrl.len(), js.len());
 }

@@ -576,8 +576,18 @@ fn khronos_validator_reports_zero_errors() {
     let gltf = tmp.path().join("synthetic.gltf");
     std::fs::write(&gltf, gltf_out::write_gltf_json(&scene, &tables).unwrap()).unwrap();
 
+    // With an added pivot, through the model API.
+    let mut model = fdt_formats::OutputModel::new("synthetic", &scene, &tables);
+    model.pivots.push(fdt_formats::AddedPivot {
+        name: "LeftEyePivot".into(),
+        center: [0.3, 0.25, 0.1],
+        wraps: vec![scene.find_node("LeftEye").unwrap()],
+    });
+    let pivoted = tmp.path().join("pivoted.glb");
+    std::fs::write(&pivoted, gltf_out::write_glb_model(&model).unwrap()).unwrap();
+
     // A real mesh: the MediaPipe face read by the OBJ front end, no tables.
-    let mut files = vec![glb, gltf];
+    let mut files = vec![glb, gltf, pivoted];
     let obj = repo().join("tests/obj/mediapipe_canonical.obj");
     if obj.exists() {
         let mut sources = fdt_diag::SourceMap::new();

@@ -125,7 +125,7 @@ pub fn build_head(face: &ObjMesh) -> Result<Head, String> {
         top_y,
         bottom_y,
         thickness: 0.38,
-        max_angle: 1.75,
+        max_angle: 1.65,
         segments: 24,
     };
     let (upper, upper_lm) = teeth_arch(&arch(seam_y + 0.95, seam_y + 0.01));
@@ -149,7 +149,7 @@ pub fn build_head(face: &ObjMesh) -> Result<Head, String> {
 
     let cavity = back_half_ellipsoid(
         DVec3::new(0.0, seam_y, front_z - 0.9),
-        DVec3::new(2.8, 2.3, 4.2),
+        DVec3::new(2.8, 2.3, 3.8),
         8,
         24,
     );
@@ -291,17 +291,18 @@ fn eye_item(side: &str, c: DVec3) -> (Item, DVec3) {
 
 /// Neck, shirt collar and jacket under `DEF Shoulders Group`.
 fn shoulders(shape: &dyn Fn(&str, Material, TriMesh) -> Item) -> Item {
-    let (cz, seg) = (-2.6, 32);
-    // Neck: from inside the head (the top of the spine is inside it) down into the jacket.
+    let (cz, seg) = (-4.0, 32);
+    // Neck: from inside the head (the top of the spine is inside it) down into the jacket;
+    // its front stays behind the mouth cavity, so it never shows through an open mouth.
     let neck_rings: Vec<Vec<DVec3>> = [-1.0, -6.0, -10.0, -13.0, -16.0]
         .iter()
-        .map(|&y| superellipse_ring(0.0, cz, y, 5.0, 4.8, 2.0, seg))
+        .map(|&y| superellipse_ring(0.0, cz, y, 5.0, 4.0, 2.0, seg))
         .collect();
     let neck = loft(&neck_rings, Some(DVec3::new(0.0, -1.0, cz)), None, |p| {
         DVec3::new(0.0, p.y, cz)
     });
     // Collar: a short cone around the base of the neck.
-    let collar_rings: Vec<Vec<DVec3>> = [(-12.0, 5.25, 5.05), (-14.5, 5.9, 5.7), (-16.0, 6.4, 6.2)]
+    let collar_rings: Vec<Vec<DVec3>> = [(-12.0, 5.25, 4.25), (-14.5, 5.9, 4.9), (-16.0, 6.4, 5.4)]
         .iter()
         .map(|&(y, rx, rz)| superellipse_ring(0.0, cz, y, rx, rz, 2.0, seg))
         .collect();

@@ -315,6 +315,14 @@ fn feature_points_of_the_generated_objects_are_where_the_standard_puts_them() {
             && TOP_OF_SPINE.z > lo.z
             && TOP_OF_SPINE.z < hi.z
     );
+    // Nothing of the neck shows through an open mouth: it is all behind the cavity.
+    let (_, cavity) = mesh(&s, "MouthCavity");
+    let cavity_back = cavity.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+    assert!(
+        hi.z < cavity_back,
+        "neck front {} is not behind the cavity {cavity_back}",
+        hi.z
+    );
     // The back of the head: 11.4 highest, 11.6 rearmost.
     let (_, skin) = mesh(&s, "Face");
     assert_eq!(

@@ -226,18 +226,18 @@ fn combine_mesh(
         .flatten()
         .map(|d| norm(*d))
         .fold(0.0_f64, f64::max);
-    if !(full_max > 0.0) {
+    if full_max <= 0.0 || full_max.is_nan() {
         return None;
     }
     let tol = tolerance * full_max;
     let borders = integer_borders(&exact, tol);
     let n = borders.len() - 1;
     let mut displacements = Vec::with_capacity(indices.len() * n);
-    for v in 0..indices.len() {
-        for k in 0..n {
-            let (a, b) = (borders[k] as usize, borders[k + 1] as usize);
-            let w = (b - a) as f64;
-            let d = [0, 1, 2].map(|c| ((exact[b][v][c] - exact[a][v][c]) / w) as f32);
+    for (v, _) in indices.iter().enumerate() {
+        for w in borders.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            let width = (b - a) as f64;
+            let d = [0, 1, 2].map(|c| ((exact[b][v][c] - exact[a][v][c]) / width) as f32);
             displacements.push(d);
         }
     }

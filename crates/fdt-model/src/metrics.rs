@@ -51,7 +51,12 @@ pub fn test_amplitudes(range: [i32; 2]) -> Vec<f64> {
     for end in [range[0], range[1]] {
         if end != 0 {
             let e = f64::from(end);
-            a.extend([e, e / 2.0, e / 4.0, (e / 7.0).round().max(1.0).copysign(e)]);
+            a.extend([
+                e,
+                e / 2.0,
+                e / 4.0,
+                (e.abs() / 7.0).round().max(1.0).copysign(e),
+            ]);
         }
     }
     a.sort_by(f64::total_cmp);
@@ -83,7 +88,12 @@ pub fn fp_accuracy(
     let meshes = region::object_meshes(ctx, entry).ok()?;
     let (m, v) = ctx.fp_vertex(fp, &meshes)?;
     let g = ctx.mesh(m)?;
-    let dir = ctx.direction_world(entry);
+    // The FAP's own direction from the standard (for rotations the entry's axis is the
+    // rotation axis, not the FP's direction).
+    let dir = fdt_semantics::standard::standard()
+        .fap(fap)
+        .and_then(|d| d.direction.vector())
+        .map_or_else(|| ctx.direction_world(entry), |v| ctx.frame.dir_to_world(v));
     let unit = ctx.unit(entry);
     let mut acc = FpAccuracy {
         driven_error: 0.0,
@@ -268,8 +278,7 @@ pub fn mirror_error(
     eval: &Evaluator,
     mesh: MeshId,
     map: &[u32],
-    left: u8,
-    right: u8,
+    (left, right): (u8, u8),
     f: f64,
     scale: f64,
 ) -> f64 {

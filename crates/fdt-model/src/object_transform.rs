@@ -240,7 +240,7 @@ fn def_for(model: &FaceModel, n: u8, slot: &Slot) -> Result<FaceDefTransform, St
     let unit = model.fapu.get(entry.fapu);
     let lin = DMat3::from_mat4(slot.parent_frame);
     let det = lin.determinant();
-    if !(det.abs() > 0.0) || !det.is_finite() {
+    if det.abs() <= 0.0 || !det.is_finite() {
         return Err(format!(
             "FAP {n}: the frame of `{}` is singular (a zero scale above it)",
             slot.name
@@ -281,7 +281,7 @@ fn def_for(model: &FaceModel, n: u8, slot: &Slot) -> Result<FaceDefTransform, St
                 .ok_or_else(|| format!("the model has no `{}` object", role.key()))?;
             let pts = object_world_points(&model.scene, &pupil.meshes);
             let diameter = pupil_diameter(&pts, f.x, f.y);
-            if !(diameter > 0.0) {
+            if diameter <= 0.0 || diameter.is_nan() {
                 return Err(format!(
                     "the `{}` object has no extent to scale",
                     pupil.name
@@ -628,17 +628,16 @@ fn path_to_root(scene: &Scene, n: NodeId) -> Vec<NodeId> {
 /// The smallest set of siblings (children of the nodes' lowest common ancestor, or roots) that
 /// together contain all `nodes`, in their order in the scene.
 pub fn sibling_cover(scene: &Scene, nodes: &[NodeId]) -> Vec<NodeId> {
+    if nodes.is_empty() {
+        return Vec::new();
+    }
     let paths: Vec<Vec<NodeId>> = nodes.iter().map(|n| path_to_root(scene, *n)).collect();
     let mut depth = 0;
-    loop {
-        let Some(first) = paths[0].get(depth) else {
-            break;
-        };
-        if paths.iter().all(|p| p.get(depth) == Some(first)) {
-            depth += 1;
-        } else {
+    while let Some(first) = paths[0].get(depth) {
+        if !paths.iter().all(|p| p.get(depth) == Some(first)) {
             break;
         }
+        depth += 1;
     }
     // `depth` = length of the common prefix; the cover are the path entries at that depth (or
     // the deepest common node itself when one node contains all others).

@@ -84,7 +84,7 @@ pub fn fit_sphere_algebraic(points: &[DVec3]) -> Result<Sphere, FitError> {
     let x = solve4(a, b).ok_or(FitError::Degenerate)?;
     let c = DVec3::new(x[0], x[1], x[2]);
     let r2 = x[3] + c.length_squared();
-    if !(r2 > 0.0) || !r2.is_finite() {
+    if r2 <= 0.0 || !r2.is_finite() {
         return Err(FitError::Degenerate);
     }
     let centre = mean + c * scale;
@@ -138,7 +138,7 @@ pub fn refine_sphere(points: &[DVec3], start: Sphere, fixed_radius: bool) -> Sph
             break;
         }
     }
-    if !c.is_finite() || !(r > 0.0) {
+    if !c.is_finite() || r <= 0.0 || r.is_nan() {
         return start;
     }
     Sphere {
@@ -189,7 +189,7 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
         .iter()
         .flat_map(|r| r.iter())
         .fold(0.0_f64, |m, v| m.max(v.abs()));
-    if !(norm > 0.0) || !norm.is_finite() {
+    if norm <= 0.0 || !norm.is_finite() {
         return None;
     }
     for col in 0..4 {
@@ -199,10 +199,11 @@ fn solve4(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
         }
         a.swap(col, piv);
         b.swap(col, piv);
+        let pivot_row = a[col];
         for row in col + 1..4 {
-            let f = a[row][col] / a[col][col];
-            for k in col..4 {
-                a[row][k] -= f * a[col][k];
+            let f = a[row][col] / pivot_row[col];
+            for (x, p) in a[row].iter_mut().zip(pivot_row.iter()).skip(col) {
+                *x -= f * p;
             }
             b[row] -= f * b[col];
         }
@@ -427,7 +428,7 @@ pub fn eyelid_region_points(model: &FaceModel, side: Side) -> Result<Vec<DVec3>,
         }
         _ => return Err(PivotError::NoEye { side: side.name() }),
     };
-    if !(a > 0.0) {
+    if a <= 0.0 || a.is_nan() {
         return Err(PivotError::NoEye { side: side.name() });
     }
     let half_gap = lids

@@ -6,7 +6,9 @@
 //!    margin about its centroid;
 //! 2. the seam: the contour FPs (the inner lip line, an eyelid margin) joined by shortest paths
 //!    along mesh edges, so the seam is a chain of real mesh edges even where the opening is
-//!    closed by triangles; within the seam's x extent the region keeps only its side of it;
+//!    closed by triangles; the weights treat it as an opening (full weight up to it). It is not
+//!    a half-plane cut: a lip's underside may hang below its own contour in the frontal view,
+//!    and cutting it off would fold it over;
 //! 3. the excluded contours (the opposite lip or lid), whose chain vertices never belong to the
 //!    region and are never crossed;
 //! 4. a flood fill over mesh edges from the FP through vertices that pass 1–3: a vertex that
@@ -395,8 +397,6 @@ fn build_bounded(
         .collect();
     blocked.remove(&fp_vertex);
 
-    let eps = 1e-9 * ctx.face_scale();
-    let seam_ref = seam.as_ref();
     let passes = |m: MeshId, v: u32| -> bool {
         if blocked.contains(&(m, v)) {
             return false;
@@ -405,21 +405,6 @@ fn build_bounded(
         let q = g.face[v as usize];
         if !inside_polygon(&poly, q.truncate()) {
             return false;
-        }
-        if let Some((c, side)) = seam_ref {
-            let (lo, hi) = c.x_span();
-            if q.x >= lo
-                && q.x <= hi
-                && let Some(cy) = c.y_at(q.x, q.y)
-            {
-                let ok = match side {
-                    Side::Above => q.y >= cy - eps,
-                    Side::Below => q.y <= cy + eps,
-                };
-                if !ok && !(c.mesh == m && c.vertices.contains(&v)) {
-                    return false;
-                }
-            }
         }
         true
     };

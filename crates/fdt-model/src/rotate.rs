@@ -28,6 +28,17 @@ use std::collections::BTreeMap;
 /// its circle. Near that end the FP moves across the FAP direction (the angle grows like a square
 /// root of F), which no piecewise-linear table can follow, so the movement stops where the FP's
 /// path turns [`STOP_ANGLE_DEG`] from the FAP direction: |A + d| ≤ ρ·sin(STOP_ANGLE).
+///
+/// ```
+/// use fdt_model::rotate::AngleLaw;
+/// use glam::DVec3;
+/// // A chin 5 below and 5 in front of a hinge along x, pulled down by 0.001 per unit.
+/// let law = AngleLaw::new(DVec3::ZERO, DVec3::X, DVec3::new(0.0, -5.0, 5.0), -DVec3::Y, 0.001)
+///     .unwrap();
+/// let theta = law.theta(1000.0);
+/// let chin = glam::DQuat::from_axis_angle(DVec3::X, theta) * DVec3::new(0.0, -5.0, 5.0);
+/// assert!((chin.y - (-6.0)).abs() < 1e-12); // exactly 1000 × 0.001 lower
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AngleLaw {
     a: f64,
@@ -49,7 +60,12 @@ impl AngleLaw {
         let a = r.dot(dir);
         let b = axis.cross(r).dot(dir);
         let rho = (a * a + b * b).sqrt();
-        if !(rho > 0.0) || !unit.is_finite() || unit <= 0.0 || b.abs() < 1e-9 * r.length() {
+        if rho <= 0.0
+            || rho.is_nan()
+            || !unit.is_finite()
+            || unit <= 0.0
+            || b.abs() < 1e-9 * r.length()
+        {
             return None;
         }
         let psi = b.atan2(a);
@@ -497,7 +513,7 @@ fn build_with(
         let Some(p) = m.positions.get(vertex as usize) else {
             return;
         };
-        if !(weight > 0.0) {
+        if weight <= 0.0 || weight.is_nan() {
             return;
         }
         let world = scene.mesh_world_matrix(mesh).transform_point3(*p);
@@ -638,6 +654,12 @@ fn build_with(
         ));
     }
     b.borders.dedup();
+    if b.borders.len() < 2 {
+        return Err(format!(
+            "FAP {fap}: the range [{}, {}] holds no interval to build a table on",
+            range[0], range[1]
+        ));
+    }
     let meshes = tables(scene, &rotation, &b.borders);
     Ok(RotateOutput {
         meshes,

@@ -173,9 +173,8 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
         // the point goes on to the nearest other sheet below or above it.
         match s.locate(probe, ze, |t| t != tri) {
             Some(h) => {
-                let g2 = (exit + step.max(unit * 1e-3)).min(g_end);
-                let z2 = s.plane_z(h.triangle, p0 + d * g2, 1.0).map_or(h.z, |r| r.0);
-                breaks.push((to_f(g2), z2));
+                let g2 = (exit + step).min(g_end);
+                breaks.push((to_f(g2), h.z));
                 sheets += 1;
                 tri = h.triangle;
                 gg = g2;
@@ -311,6 +310,7 @@ fn localise(
     unit: f64,
     f: f64,
     from: (f64, Option<u32>),
+    from_f: f64,
     jump: f64,
 ) -> (f64, Option<u32>) {
     let p = q.truncate() + dir * (w * f * unit);
@@ -319,16 +319,43 @@ fn localise(
             .locate(p, from.0, |_| true)
             .map(|h| (h.triangle, h.z))
     });
+    // A point never climbs a facet steeper than MAX_SLOPE in the frontal view (a grazing facet
+    // would swing it in depth and fold its triangles); it keeps its depth instead.
+    let step = (w * (f - from_f) * unit).abs();
+    let found = found.filter(|(_, z)| (z - from.0).abs() <= MAX_SLOPE * step + jump);
     match found {
         Some((t, z)) => (z, Some(t)),
         None => match from.1 {
-            Some(t) => (
-                g.surface().plane_z(t, p, 1.0).map_or(from.0, |r| r.0),
-                Some(t),
-            ),
+            Some(t) => {
+                let z = g.surface().plane_z(t, p, 1.0).map_or(from.0, |r| r.0);
+                if (z - from.0).abs() <= MAX_SLOPE * step + jump {
+                    (z, Some(t))
+                } else {
+                    (from.0, None)
+                }
+            }
             None => (from.0, None),
         },
     }
+}
+
+/// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a
+/// lip, the side of the nose): frontal localisation there is ill-conditioned (z changes much
+/// faster than x, y), so points are never put on such facets, and such a vertex follows the
+/// FP's frontal displacement rigidly.
+pub const MIN_FACING: f64 = 0.3;
+
+/// The steepest depth change per unit of frontal movement a localised vertex follows.
+pub const MAX_SLOPE: f64 = 1.5;
+
+/// The area-weighted normal of a vertex in face coordinates (unit, or zero).
+pub fn vertex_normal(g: &MeshGeom, v: u32) -> DVec3 {
+    let mut n = DVec3::ZERO;
+    for &t in g.topology().triangles_of(v) {
+        let [a, b, c] = g.triangles[t as usize].map(|i| g.face[i as usize]);
+        n += (b - a).cross(c - a);
+    }
+    n.normalize_or_zero()
 }
 
 /// Samples every vertex at every border, outwards from 0 for continuity.
@@ -357,8 +384,12 @@ fn sample(
                 }
                 return Track { z, tri };
             }
+            if vertex_normal(g, v.vertex).z.abs() < MIN_FACING {
+                return Track { z, tri };
+            }
             let mut state = (q.z, None);
             for k in z0 + 1..borders.len() {
+                let from_f = f64::from(borders[k - 1]);
                 state = localise(
                     g,
                     q,
@@ -367,6 +398,7 @@ fn sample(
                     unit,
                     f64::from(borders[k]),
                     state,
+                    from_f,
                     jump,
                 );
                 z[k] = state.0;
@@ -374,6 +406,7 @@ fn sample(
             }
             let mut state = (q.z, None);
             for k in (0..z0).rev() {
+                let from_f = f64::from(borders[k + 1]);
                 state = localise(
                     g,
                     q,
@@ -382,6 +415,7 @@ fn sample(
                     unit,
                     f64::from(borders[k]),
                     state,
+                    from_f,
                     jump,
                 );
                 z[k] = state.0;
@@ -447,7 +481,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 let mid = a + (b - a) / 2;
                 let inner = if k >= z0 { k } else { k + 1 };
                 let bad = verts.iter().zip(&tracks).any(|(v, t)| {
-                    if fp.is_some_and(|(x, _)| x == v.vertex) {
+                    if fp.is_some_and(|(x, _)| x == v.vertex)
+                        || vertex_normal(g, v.vertex).z.abs() < MIN_FACING
+                    {
                         return false;
                     }
                     let q = g.face[v.vertex as usize];
@@ -459,6 +495,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                         unit,
                         f64::from(mid),
                         (t.z[inner], t.tri[inner]),
+                        f64::from(borders[inner]),
                         jump,
                     );
                     let lin =

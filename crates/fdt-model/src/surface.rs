@@ -37,6 +37,8 @@ pub struct Surface {
     pub positions: Vec<DVec3>,
     /// Triangles.
     pub triangles: Vec<[u32; 3]>,
+    /// |n·z| of each triangle's unit normal: 1 facing the viewer, 0 seen edge-on.
+    pub facing: Vec<f64>,
     bvh: Option<Bvh2>,
     pad: f64,
 }
@@ -93,9 +95,17 @@ impl Surface {
                 &mut Duration::default(),
             )
         });
+        let facing = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions[v as usize]);
+                (b - a).cross(c - a).normalize_or_zero().z.abs()
+            })
+            .collect();
         Surface {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
+            facing,
             bvh,
             pad,
         }

@@ -22,7 +22,7 @@ use glam::{DVec2, DVec3};
 
 /// `(1 − (d/r)²)²` for `d < r`, else 0.
 pub fn radial(d: f64, r: f64) -> f64 {
-    if !(r > 0.0) || d >= r {
+    if r.is_nan() || r <= 0.0 || d >= r {
         return 0.0;
     }
     let s = 1.0 - (d / r) * (d / r);

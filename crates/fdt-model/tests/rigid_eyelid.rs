@@ -23,14 +23,21 @@ fn lid_weights(h: &Head, fp: FpId, upper: bool) -> Vec<WeightedVertex> {
         .enumerate()
         .filter_map(|(i, v)| {
             let dy = s * (v.y - p.y);
-            if dy < -0.06 || (v.x - p.x).abs() >= 1.3 {
+            // The synthetic eye is closed by a sheet of skin (like the MediaPipe mesh): its
+            // half on this lid's side of the eye's midline goes with this lid.
+            if s * v.y < 0.0 || (v.x - p.x).abs() >= 1.3 {
                 return None;
             }
             let wx = 1.0 - ((v.x - p.x) / 1.3).powi(2);
-            let wy = if dy <= 0.3 {
+            // The fade spans more arc than the lid turns, so that opening (the lid rolling
+            // up into the fade) cannot fold it.
+            let wy = if dy < 0.0 {
+                // The sheet between the lid and the midline compresses towards the midline.
+                (s * v.y) / (s * p.y)
+            } else if dy <= 0.3 {
                 1.0
-            } else if dy < 1.0 {
-                let t = (dy - 0.3) / 0.7;
+            } else if dy < 2.3 {
+                let t = (dy - 0.3) / 2.0;
                 1.0 - t * t * (3.0 - 2.0 * t)
             } else {
                 0.0
@@ -258,5 +265,37 @@ fn model_without_eyes_uses_a_sphere_fitted_to_the_eyelid_region() {
             "F = {f}: {} vs {want}",
             o.y
         );
+    }
+}
+
+#[test]
+fn lids_fold_no_triangle_over_their_ranges() {
+    let h = head(true);
+    let skin = h.model.scene.mesh(h.skin);
+    let target = h.model.scene.mesh_label(h.skin);
+    let before = normals(&skin.positions, &skin.triangles);
+    for (fap, fp, upper, range) in [
+        // Closing further than half the lid gap would push the sheet that closes this eye
+        // through the other half: check the opening end and closing to just short of that.
+        (19u8, FpId::new(3, 1), true, [-1080.0, 400.0]),
+        (21u8, FpId::new(3, 3), false, [-600.0, 400.0]),
+    ] {
+        let out = lid(&h, fap, fp, upper, Side::Left);
+        for f in range {
+            let o = offsets(&out.meshes, &target, skin.positions.len(), f);
+            let p: Vec<DVec3> = skin
+                .positions
+                .iter()
+                .zip(&o)
+                .map(|(a, d)| *a + *d)
+                .collect();
+            let after = normals(&p, &skin.triangles);
+            let flips = before
+                .iter()
+                .zip(&after)
+                .filter(|(a, b)| a.dot(**b) <= 0.0)
+                .count();
+            assert_eq!(flips, 0, "FAP {fap} at {f}");
+        }
     }
 }

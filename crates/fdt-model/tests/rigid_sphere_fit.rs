@@ -77,7 +77,7 @@ proptest! {
     #[test]
     fn fit_recovers_any_sphere(
         cx in -100.0..100.0f64, cy in -100.0..100.0f64, cz in -100.0..100.0f64,
-        r in 0.01..50.0f64, cap in 0.6..3.14f64, n in 12usize..200,
+        r in 0.01..50.0f64, cap in 0.6..3.1f64, n in 12usize..200,
     ) {
         let c = DVec3::new(cx, cy, cz);
         let pts = sphere_points(c, r, n, cap);

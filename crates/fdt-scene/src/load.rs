@@ -112,6 +112,31 @@ mod tests {
     }
 
     #[test]
+    fn dispatches_by_extension_then_content() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut sources = SourceMap::new();
+        let obj = dir.path().join("face.obj");
+        std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        let (scene, _) = load(&obj, &mut sources).unwrap();
+        assert_eq!(scene.meshes[0].positions.len(), 3);
+        // A VRML file with an extension that says nothing is recognised by its header.
+        let odd = dir.path().join("face.model");
+        std::fs::write(&odd, "#VRML V2.0 utf8\nDEF Root Group { }\n").unwrap();
+        let (scene, _) = load(&odd, &mut sources).unwrap();
+        assert!(scene.find_node("Root").is_some());
+        let unknown = dir.path().join("face.txt");
+        std::fs::write(&unknown, "hello").unwrap();
+        match load(&unknown, &mut sources) {
+            Err(LoadError::Invalid(d)) => assert_eq!(d.0[0].code.as_deref(), Some("load::format")),
+            other => panic!("{other:?}"),
+        }
+        match load(&dir.path().join("missing.wrl"), &mut sources) {
+            Err(LoadError::Io { .. }) => {}
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
     fn formats_by_content() {
         assert_eq!(Format::sniff(b"#VRML V2.0 utf8"), Some(Format::Vrml));
         assert_eq!(Format::sniff(&[0x1f, 0x8b, 8]), Some(Format::Vrml));

@@ -546,7 +546,6 @@ struct Face {
 /// references to vertices written later).
 struct Pending {
     face: usize,
-    corner: usize,
     slot: usize,
     index: i64,
     span: Span,
@@ -742,7 +741,7 @@ impl Scan {
         let mut corners = Vec::with_capacity(args.len());
         let face_no = self.faces.len();
         let mut ok = true;
-        for (ci, &(span, w)) in args.iter().enumerate() {
+        for &(span, w) in args {
             let parts: Vec<&str> = w.split('/').collect();
             if parts.len() > 3 || parts[0].is_empty() {
                 self.error(
@@ -824,7 +823,6 @@ impl Scan {
                 };
                 self.pending.push(Pending {
                     face: face_no,
-                    corner: ci,
                     slot,
                     index: resolved,
                     span: pspan,
@@ -899,7 +897,6 @@ impl Scan {
                 .with_label(file, p.span, format!("no {what} {}", p.index + 1))
                 .with_help(format!("{what} indices go from 1 to {n}")),
             );
-            let _ = (p.face, p.corner);
         }
     }
 }

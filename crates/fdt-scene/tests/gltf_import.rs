@@ -275,3 +275,33 @@ fn scene_without_scenes_uses_parentless_nodes() {
         DVec3::new(1.0, 2.0, 3.0)
     );
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(96))]
+    /// Corrupted GLB bytes and truncated or edited JSON give a scene or diagnostics, never a
+    /// panic.
+    #[test]
+    fn damaged_files_never_panic(
+        edits in proptest::collection::vec((0usize..4000, proptest::num::u8::ANY), 1..6),
+        cut in 0usize..4000,
+        glb in proptest::bool::ANY,
+    ) {
+        let name = if glb { "hierarchy_morph.glb" } else { "hierarchy_morph.gltf" };
+        let mut bytes = std::fs::read(repo().join("tests/gltf").join(name)).unwrap();
+        for (at, b) in edits {
+            let n = bytes.len();
+            bytes[at % n] = b;
+        }
+        if !glb {
+            bytes.truncate(cut.max(1).min(bytes.len()));
+        }
+        let mut sources = SourceMap::new();
+        if let Ok((scene, _)) = gltf_in::read_bytes(&bytes, name, None, &mut sources) {
+            for m in &scene.meshes {
+                for t in &m.triangles {
+                    proptest::prop_assert!(t.iter().all(|&i| (i as usize) < m.positions.len()));
+                }
+            }
+        }
+    }
+}

@@ -776,7 +776,10 @@ impl Resolver<'_> {
     }
 
     fn fap_table(&mut self) -> Option<FapImplTable> {
-        let mut table = match FapImplTable::try_standard() {
+        // Parsed once per process: the embedded table does not change.
+        static DEFAULT: std::sync::OnceLock<Result<FapImplTable, String>> =
+            std::sync::OnceLock::new();
+        let mut table = match DEFAULT.get_or_init(FapImplTable::try_standard).clone() {
             Ok(t) => t,
             Err(e) => {
                 let at = self.model_site();

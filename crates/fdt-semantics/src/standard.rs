@@ -589,3 +589,17 @@ fn parse_tables(
         expressions,
     })
 }
+
+/// The embedded standard data as `(file name, text)` pairs, in a fixed order.
+///
+/// Build caches hash these so that a change of the compiled-in tables rebuilds every output.
+pub fn embedded_sources() -> [(&'static str, &'static str); 6] {
+    [
+        ("faps.toml", FAPS_TOML),
+        ("feature_points.toml", FPS_TOML),
+        ("fapu.toml", FAPU_TOML),
+        ("visemes.toml", VISEMES_TOML),
+        ("expressions.toml", EXPRESSIONS_TOML),
+        ("fap_impl.toml", crate::fap_impl::DEFAULT_TOML),
+    ]
+}

@@ -10,7 +10,7 @@
 //!   `FaceDefTransform`, `FIT`, `FAP`, `Viseme`, `Expression`) are built in, so fdt-build reads its
 //!   own BIFS-text output back with typed fields; they may also be declared as PROTOs or
 //!   EXTERNPROTOs (the plain-VRML97 flavour) and are then still found by type name.
-//! * [`to_scene`] / [`read`] turn a document into a [`Scene`](crate::Scene): Group, Transform
+//! * [`to_scene`] / [`read`] turn a document into a [`Scene`]: Group, Transform
 //!   (`T·C·R·SR·S·SR⁻¹·C⁻¹`), Shape, IndexedFaceSet (polygons as written, split at `-1`; a last
 //!   polygon without `-1` is accepted), Coordinate, TextureCoordinate, Normal, Appearance,
 //!   Material and ImageTexture; Switch (all choices kept, `whichChoice` recorded), LOD (`level`),

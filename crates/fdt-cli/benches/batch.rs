@@ -1,0 +1,2 @@
+//! Benchmark of a batch build (placeholder being written).
+fn main() {}
