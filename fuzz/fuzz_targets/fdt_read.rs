@@ -8,8 +8,11 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     let _ = read_fdt_header(data);
     if let Ok(file) = read_fdt(data) {
-        let counts: Vec<(&str, u32)> =
-            file.vertex_counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+        let counts: Vec<(&str, u32)> = file
+            .vertex_counts
+            .iter()
+            .map(|(n, c)| (n.as_str(), *c))
+            .collect();
         let meta = FdtMeta {
             input_hash: file.header.input_hash,
             tool_version: &file.tool_version,

@@ -17,7 +17,10 @@ fuzz_target!(|data: &[u8]| {
     for mesh in &scene.meshes {
         for t in &mesh.triangles {
             for &i in t {
-                assert!((i as usize) < mesh.positions.len(), "triangle index out of range");
+                assert!(
+                    (i as usize) < mesh.positions.len(),
+                    "triangle index out of range"
+                );
             }
         }
     }

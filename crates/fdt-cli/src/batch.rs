@@ -115,7 +115,11 @@ impl BatchReport {
     /// The process exit code: 0 when all succeeded, else the worst failure's (2 beats 1).
     pub fn exit_code(&self) -> i32 {
         let worst = self.models.iter().map(|m| m.exit_code).max().unwrap_or(0);
-        if worst == 0 && !self.success() { 1 } else { worst }
+        if worst == 0 && !self.success() {
+            1
+        } else {
+            worst
+        }
     }
 
     /// Every input of every model, once each, in batch order.
@@ -131,11 +135,7 @@ impl BatchReport {
 }
 
 /// Builds every model of `batch`.
-pub fn run(
-    batch: &Batch,
-    opts: &RunOptions,
-    on_event: &(dyn Fn(Event<'_>) + Sync),
-) -> BatchReport {
+pub fn run(batch: &Batch, opts: &RunOptions, on_event: &(dyn Fn(Event<'_>) + Sync)) -> BatchReport {
     let stop = AtomicBool::new(false);
     let one = |(index, spec): (usize, &ModelSpec)| {
         let report = if opts.fail_fast && stop.load(Ordering::SeqCst) {

@@ -93,7 +93,11 @@ pub fn build_key(inputs: &[InputHash], options: &ModelOptions, format: Format) -
         field(name.as_bytes());
         field(text.as_bytes());
     }
-    field(serde_json::to_string(options).unwrap_or_default().as_bytes());
+    field(
+        serde_json::to_string(options)
+            .unwrap_or_default()
+            .as_bytes(),
+    );
     field(format.name().as_bytes());
     // Sorted, so the key does not depend on the order the front ends read files in.
     let mut sorted: Vec<&InputHash> = inputs.iter().collect();
@@ -176,10 +180,22 @@ mod tests {
 
     #[test]
     fn key_changes_with_every_part() {
-        let a = vec![InputHash { path: "a".into(), blake3: "1".into() }];
-        let b = vec![InputHash { path: "a".into(), blake3: "2".into() }];
-        let o = ModelOptions { faps: None, high_level: true };
-        let o2 = ModelOptions { faps: Some(vec![3]), high_level: true };
+        let a = vec![InputHash {
+            path: "a".into(),
+            blake3: "1".into(),
+        }];
+        let b = vec![InputHash {
+            path: "a".into(),
+            blake3: "2".into(),
+        }];
+        let o = ModelOptions {
+            faps: None,
+            high_level: true,
+        };
+        let o2 = ModelOptions {
+            faps: Some(vec![3]),
+            high_level: true,
+        };
         let k = build_key(&a, &o, Format::Fdt);
         assert_eq!(k, build_key(&a, &o, Format::Fdt));
         assert_ne!(k, build_key(&b, &o, Format::Fdt));
@@ -189,8 +205,14 @@ mod tests {
 
     #[test]
     fn key_ignores_input_order() {
-        let x = InputHash { path: "x".into(), blake3: "1".into() };
-        let y = InputHash { path: "y".into(), blake3: "2".into() };
+        let x = InputHash {
+            path: "x".into(),
+            blake3: "1".into(),
+        };
+        let y = InputHash {
+            path: "y".into(),
+            blake3: "2".into(),
+        };
         let o = ModelOptions::default();
         assert_eq!(
             build_key(&[x.clone(), y.clone()], &o, Format::Fdt),
@@ -203,7 +225,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let input = dir.path().join("in.txt");
         std::fs::write(&input, "one").unwrap();
-        let out = OutputSpec { path: dir.path().join("o.json"), format: Format::Json };
+        let out = OutputSpec {
+            path: dir.path().join("o.json"),
+            format: Format::Json,
+        };
         let opts = ModelOptions::default();
         let inputs = hash_inputs(std::slice::from_ref(&input)).unwrap();
         let key = build_key(&inputs, &opts, Format::Json);
@@ -213,7 +238,17 @@ mod tests {
         // A record of other inputs does not vouch for this model.
         assert!(is_fresh(&out, &opts, &[Path::new("other")]).is_none());
         // Other options, an edited input or an edited output: stale.
-        assert!(is_fresh(&out, &ModelOptions { faps: Some(vec![3]), high_level: false }, &[]).is_none());
+        assert!(
+            is_fresh(
+                &out,
+                &ModelOptions {
+                    faps: Some(vec![3]),
+                    high_level: false
+                },
+                &[]
+            )
+            .is_none()
+        );
         std::fs::write(&out.path, "{ }").unwrap();
         assert!(is_fresh(&out, &opts, &[]).is_none());
         std::fs::write(&out.path, "{}").unwrap();
@@ -225,6 +260,9 @@ mod tests {
 
     #[test]
     fn sidecar_is_next_to_output() {
-        assert_eq!(sidecar_path(Path::new("o/x.fdt")), Path::new("o/x.fdt.fdt-build.json"));
+        assert_eq!(
+            sidecar_path(Path::new("o/x.fdt")),
+            Path::new("o/x.fdt.fdt-build.json")
+        );
     }
 }

@@ -10,6 +10,12 @@
 //! 3. [`render_output`]: serialise the tables (and the scene, for the scene formats) in one of
 //!    the [`Format`]s; [`write_atomic`] puts the bytes on disk whole or not at all.
 //!
+//! For build systems there is a second layer: [`manifest`] lists many models ([`manifest::Batch`]),
+//! [`batch::run`] builds them in parallel and skips those whose outputs are up to date (the
+//! build keys of [`cache`]), [`depfile`] writes make/ninja depfiles and [`messages`] defines the
+//! JSON lines of `--message-format json`. `docs/build-integration.md` shows make, ninja and
+//! `build.rs` use.
+//!
 //! Every stage reports problems as [`fdt_diag::Diagnostic`]s that point into the files read; the
 //! [`SourceMap`] in [`Session`] renders them. A stage never prints and never exits.
 //!
@@ -180,7 +186,11 @@ pub fn output_model<'a>(
 }
 
 /// Serialises a compiled model in `format` (a `.fdt` gets an all-zero `input_hash`).
-pub fn render_output(model: &FaceModel, compiled: &Compiled, format: Format) -> Result<Vec<u8>, Failure> {
+pub fn render_output(
+    model: &FaceModel,
+    compiled: &Compiled,
+    format: Format,
+) -> Result<Vec<u8>, Failure> {
     render_output_with_hash(model, compiled, format, [0; 32])
 }
 
@@ -208,9 +218,16 @@ pub fn render_output_with_hash(
                         m.positions.len() as u32,
                     )
                 })
-                .filter(|(name, _)| compiled.tables.tables.iter().any(|t| t.meshes.iter().any(|m| &m.target == name)))
+                .filter(|(name, _)| {
+                    compiled
+                        .tables
+                        .tables
+                        .iter()
+                        .any(|t| t.meshes.iter().any(|m| &m.target == name))
+                })
                 .collect();
-            let counts_ref: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+            let counts_ref: Vec<(&str, u32)> =
+                counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
             let meta = fdt_table::FdtMeta {
                 input_hash,
                 tool_version: TOOL_VERSION,
@@ -225,9 +242,11 @@ pub fn render_output_with_hash(
         Format::Bt => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Bt)
             .map(String::into_bytes)
             .map_err(|e| err(&e)),
-        Format::Vrml97 => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Vrml97)
-            .map(String::into_bytes)
-            .map_err(|e| err(&e)),
+        Format::Vrml97 => {
+            fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Vrml97)
+                .map(String::into_bytes)
+                .map_err(|e| err(&e))
+        }
         Format::Json => Ok(fdt_formats::json::write(&out).into_bytes()),
         Format::Glb => fdt_formats::gltf_out::write_glb_model(&out).map_err(|e| err(&e)),
         Format::Gltf => fdt_formats::gltf_out::write_gltf_json_model(&out)

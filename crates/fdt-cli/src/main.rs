@@ -179,7 +179,9 @@ fn build(a: &BuildArgs) -> i32 {
         threads: a.threads,
         ..fdt_build::CompileOptions::default()
     };
+    let spin = progress::spinner(a.quiet, &format!("modelling {}", model.name));
     let compiled = fdt_build::compile(&model, &opts);
+    spin.finish_and_clear();
     let bytes = match fdt_build::render_output(&model, &compiled, format) {
         Ok(b) => b,
         Err(f) => return report_failure(&session, &f, a.quiet),
@@ -194,15 +196,18 @@ fn build(a: &BuildArgs) -> i32 {
         return usage_error(&format!("cannot write {}: {e}", output.display()));
     }
     if let Some(dep) = &a.depfile
-        && let Err(e) = fdt_build::depfile::write(dep, std::slice::from_ref(output), &session.inputs)
+        && let Err(e) =
+            fdt_build::depfile::write(dep, std::slice::from_ref(output), &session.inputs)
     {
         return usage_error(&format!("cannot write {}: {e}", dep.display()));
     }
     if a.verbose && !a.quiet {
         for n in &compiled.notes {
             match n.fap {
-                Some(f) => eprintln!("note: FAP {f}: {}", n.message),
-                None => eprintln!("note: {}", n.message),
+                Some(f) if !n.message.starts_with("FAP ") => {
+                    eprintln!("note: FAP {f}: {}", n.message)
+                }
+                _ => eprintln!("note: {}", n.message),
             }
         }
     }

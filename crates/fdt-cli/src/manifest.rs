@@ -261,7 +261,8 @@ pub fn parse_manifest(text: &str, file: FileId, base: &Path) -> Result<Batch, Di
                 .unwrap_or_else(|| vec!["fdt".to_string()]);
             match parse_formats(&names) {
                 Ok(formats) => {
-                    let dir = base.join(m.out_dir.as_deref().or(d.out_dir.as_deref()).unwrap_or("."));
+                    let dir =
+                        base.join(m.out_dir.as_deref().or(d.out_dir.as_deref()).unwrap_or("."));
                     for format in formats {
                         outputs.push(OutputSpec {
                             path: dir.join(format!("{name}.{}", format.extension())),
@@ -342,19 +343,38 @@ mod tests {
         assert_eq!(
             a.outputs,
             vec![
-                OutputSpec { path: "base/out/head.fdt".into(), format: Format::Fdt },
-                OutputSpec { path: "base/out/head.json".into(), format: Format::Json },
+                OutputSpec {
+                    path: "base/out/head.fdt".into(),
+                    format: Format::Fdt
+                },
+                OutputSpec {
+                    path: "base/out/head.json".into(),
+                    format: Format::Json
+                },
             ]
         );
         assert!(!a.options.high_level);
         let t = &b.models[1];
-        assert_eq!(t.outputs, vec![OutputSpec { path: "base/x/two.bt".into(), format: Format::Bt }]);
-        assert_eq!(t.options, ModelOptions { faps: Some(vec![3]), high_level: true });
+        assert_eq!(
+            t.outputs,
+            vec![OutputSpec {
+                path: "base/x/two.bt".into(),
+                format: Format::Bt
+            }]
+        );
+        assert_eq!(
+            t.options,
+            ModelOptions {
+                faps: Some(vec![3]),
+                high_level: true
+            }
+        );
     }
 
     #[test]
     fn unknown_key_points_at_it() {
-        let (sources, d) = parse("[[model]]\nmesh = \"a.obj\"\nsemantics = \"s.toml\"\nmeshh = 1\n").unwrap_err();
+        let (sources, d) =
+            parse("[[model]]\nmesh = \"a.obj\"\nsemantics = \"s.toml\"\nmeshh = 1\n").unwrap_err();
         assert_eq!(d.error_count(), 1);
         let d0 = d.iter().next().unwrap();
         assert!(d0.message.contains("meshh"), "{}", d0.message);
@@ -367,7 +387,10 @@ mod tests {
             "[[model]]\nmesh = \"a/h.obj\"\nsemantics = \"s.toml\"\n[[model]]\nmesh = \"b/h.obj\"\nsemantics = \"s.toml\"\n",
         )
         .unwrap_err();
-        assert!(d.iter().any(|d| d.message.contains("two models are named `h`")));
+        assert!(
+            d.iter()
+                .any(|d| d.message.contains("two models are named `h`"))
+        );
         let (_, d) = parse(
             "[[model]]\nname = \"a\"\nmesh = \"a.obj\"\nsemantics = \"s\"\noutputs = [\"o.fdt\"]\n[[model]]\nname = \"b\"\nmesh = \"b.obj\"\nsemantics = \"s\"\noutputs = [\"o.fdt\"]\n",
         )
@@ -377,8 +400,13 @@ mod tests {
 
     #[test]
     fn bad_format_and_empty_manifest() {
-        let (_, d) = parse("[[model]]\nmesh = \"a.obj\"\nsemantics = \"s\"\noutputs = [\"o.txt\"]\n").unwrap_err();
-        assert!(d.iter().any(|d| d.message.contains("cannot tell the format")));
+        let (_, d) =
+            parse("[[model]]\nmesh = \"a.obj\"\nsemantics = \"s\"\noutputs = [\"o.txt\"]\n")
+                .unwrap_err();
+        assert!(
+            d.iter()
+                .any(|d| d.message.contains("cannot tell the format"))
+        );
         let (_, d) = parse("").unwrap_err();
         assert!(d.iter().any(|d| d.message.contains("no models")));
     }
@@ -393,12 +421,17 @@ mod tests {
         )
         .unwrap();
         assert_eq!(b.models[0].outputs[0].path, Path::new("o/face.fdt"));
-        assert!(Batch::from_pairs(
-            &[("a/f.obj".into(), "s".into()), ("b/f.wrl".into(), "s".into())],
-            Path::new("o"),
-            &[Format::Fdt],
-            &ModelOptions::default()
-        )
-        .is_err());
+        assert!(
+            Batch::from_pairs(
+                &[
+                    ("a/f.obj".into(), "s".into()),
+                    ("b/f.wrl".into(), "s".into())
+                ],
+                Path::new("o"),
+                &[Format::Fdt],
+                &ModelOptions::default()
+            )
+            .is_err()
+        );
     }
 }

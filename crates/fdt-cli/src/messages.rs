@@ -147,7 +147,13 @@ mod tests {
 
     #[test]
     fn lines_carry_a_reason_and_round_trip() {
-        let m = Message::BatchFinished { success: false, built: 1, fresh: 2, failed: 1, skipped: 0 };
+        let m = Message::BatchFinished {
+            success: false,
+            built: 1,
+            fresh: 2,
+            failed: 1,
+            skipped: 0,
+        };
         let line = m.to_line();
         assert!(line.starts_with("{\"reason\":\"batch-finished\""), "{line}");
         assert_eq!(serde_json::from_str::<Message>(&line).unwrap(), m);
@@ -159,9 +165,20 @@ mod tests {
         let f = sources.add("s.toml", "a = 1\nb = 2\n");
         let d = Diagnostic::error("bad b").with_label(f, fdt_diag::Span::new(6, 7), "here");
         let m = DiagnosticMessage::new(&d, &sources);
-        assert_eq!(m.location, Some(Location { file: "s.toml".into(), line: 2, column: 1 }));
+        assert_eq!(
+            m.location,
+            Some(Location {
+                file: "s.toml".into(),
+                line: 2,
+                column: 1
+            })
+        );
         assert!(m.is_error());
-        let line = Message::Diagnostic { model: "x".into(), diagnostic: m }.to_line();
+        let line = Message::Diagnostic {
+            model: "x".into(),
+            diagnostic: m,
+        }
+        .to_line();
         let v: serde_json::Value = serde_json::from_str(&line).unwrap();
         assert_eq!(v["reason"], "diagnostic");
         assert_eq!(v["severity"], "error");

@@ -154,7 +154,13 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
     };
     let flips = count_flips(&scene, &ev, &frames);
     if let Some(dir) = &a.png {
-        crate::render_cmd::write_frame_pngs(&scene, &ev, &frames, &stream.header.name, dir, a.size)?;
+        // The header's name is often a path on the machine that wrote the stream.
+        let file = a
+            .fap
+            .file_name()
+            .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+        let title = format!("{}: {file}", model.name);
+        crate::render_cmd::write_frame_pngs(&scene, &ev, &frames, &title, dir, a.size)?;
     }
     Ok(format!(
         "played {} frames at {fps} fps on {}: wrote {what}; {flips} triangle flips",
@@ -172,7 +178,8 @@ fn count_flips(scene: &Scene, ev: &Evaluator, frames: &[FapValues]) -> usize {
     frames
         .iter()
         .map(|f| {
-            let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(scene, ev, f));
+            let posed =
+                fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(scene, ev, f));
             (0..scene.meshes.len())
                 .map(|m| fdt_render::pose::triangle_flips(&neutral[m], &posed[m], &tris[m]))
                 .sum::<usize>()
@@ -230,7 +237,9 @@ fn split_glb(glb: &[u8]) -> Result<(Value, Vec<u8>), Failure> {
         return Err(bad("no magic"));
     }
     let jlen = u32_at(12).ok_or_else(|| bad("short header"))?;
-    let js = glb.get(20..20 + jlen).ok_or_else(|| bad("short JSON chunk"))?;
+    let js = glb
+        .get(20..20 + jlen)
+        .ok_or_else(|| bad("short JSON chunk"))?;
     let doc: Value = serde_json::from_slice(js).map_err(|e| bad(&e.to_string()))?;
     let bin = match u32_at(20 + jlen) {
         Some(blen) => glb
@@ -244,11 +253,11 @@ fn split_glb(glb: &[u8]) -> Result<(Value, Vec<u8>), Failure> {
 
 fn join_glb(doc: &Value, bin: &[u8]) -> Result<Vec<u8>, Failure> {
     let mut js = serde_json::to_vec(doc).map_err(|e| Failure::Output(e.to_string()))?;
-    while js.len() % 4 != 0 {
+    while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
     let mut bin = bin.to_vec();
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
@@ -318,7 +327,7 @@ impl Appender<'_> {
 
     /// An f32 accessor of `count` elements of `ty` (SCALAR, VEC3, VEC4) with `data`.
     fn floats(&mut self, data: &[f32], ty: &str, count: usize, min_max: bool) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -329,7 +338,8 @@ impl Appender<'_> {
             "bufferViews",
             json!({ "buffer": 0, "byteOffset": offset, "byteLength": data.len() * 4 }),
         );
-        let mut acc = json!({ "bufferView": view, "componentType": 5126, "count": count, "type": ty });
+        let mut acc =
+            json!({ "bufferView": view, "componentType": 5126, "count": count, "type": ty });
         if min_max {
             let lo = data.iter().copied().fold(f32::INFINITY, f32::min);
             let hi = data.iter().copied().fold(f32::NEG_INFINITY, f32::max);
@@ -355,7 +365,12 @@ fn target_sources(tables: &FaceDefTables, label: &str) -> BTreeMap<String, VecDe
     for t in &tables.tables {
         for fm in t.meshes.iter().filter(|m| m.target == label) {
             for k in 0..fm.borders.len().saturating_sub(1) {
-                let name = target_name(t.fap_id, t.high_level_select, fm.borders[k], fm.borders[k + 1]);
+                let name = target_name(
+                    t.fap_id,
+                    t.high_level_select,
+                    fm.borders[k],
+                    fm.borders[k + 1],
+                );
                 out.entry(name).or_default().push_back(TargetSource {
                     fap: t.fap_id,
                     select: t.high_level_select,
@@ -371,7 +386,10 @@ fn target_sources(tables: &FaceDefTables, label: &str) -> BTreeMap<String, VecDe
 /// The weight of one target in one frame.
 fn weight(src: &TargetSource, faps: &FapValues) -> f64 {
     match faps.amplitude(src.fap, src.select) {
-        Some(f) => interval_weights(&src.borders, f).get(src.k).copied().unwrap_or(0.0),
+        Some(f) => interval_weights(&src.borders, f)
+            .get(src.k)
+            .copied()
+            .unwrap_or(0.0),
         None => 0.0,
     }
 }
@@ -409,11 +427,14 @@ pub fn animated_glb(
     let input = ap.floats(&times, "SCALAR", times.len(), true);
     let mut samplers = Vec::new();
     let mut channels = Vec::new();
-    let mut add = |ap: &mut Appender<'_>, data: Vec<f32>, ty: &str, count: usize, node: usize, path: &str| {
-        let output = ap.floats(&data, ty, count, false);
-        samplers.push(json!({ "input": input, "output": output, "interpolation": "LINEAR" }));
-        channels.push(json!({ "sampler": samplers.len() - 1, "target": { "node": node, "path": path } }));
-    };
+    let mut add =
+        |ap: &mut Appender<'_>, data: Vec<f32>, ty: &str, count: usize, node: usize, path: &str| {
+            let output = ap.floats(&data, ty, count, false);
+            samplers.push(json!({ "input": input, "output": output, "interpolation": "LINEAR" }));
+            channels.push(
+                json!({ "sampler": samplers.len() - 1, "target": { "node": node, "path": path } }),
+            );
+        };
 
     // Morph weights, per node that shows a mesh with targets.
     for (mi, mesh) in meshes.iter().enumerate() {
@@ -453,11 +474,7 @@ pub fn animated_glb(
     }
 
     // Transforms driven by FaceDefTransforms.
-    let node_index = |name: &str| {
-        nodes
-            .iter()
-            .position(|n| n["name"].as_str() == Some(name))
-    };
+    let node_index = |name: &str| nodes.iter().position(|n| n["name"].as_str() == Some(name));
     for name in ev.transform_targets() {
         let Some(id) = scene.find_node(name) else {
             continue;
@@ -513,7 +530,8 @@ pub fn animated_glb(
             "animations",
             json!({ "name": "fap", "samplers": samplers, "channels": channels }),
         );
-        if !ap.doc["buffers"].is_array() || ap.doc["buffers"].as_array().is_some_and(Vec::is_empty) {
+        if !ap.doc["buffers"].is_array() || ap.doc["buffers"].as_array().is_some_and(Vec::is_empty)
+        {
             ap.doc["buffers"] = json!([{ "byteLength": 0 }]);
         }
         ap.doc["buffers"][0]["byteLength"] = json!(len.div_ceil(4) * 4);

@@ -6,10 +6,10 @@
 //! ([`fdt_build::messages::Message`]) to standard output.
 
 use clap::{Args, ValueEnum};
+use fdt_build::Format;
 use fdt_build::batch::{self, Event, RunOptions};
 use fdt_build::manifest::{self, Batch, ModelOptions};
 use fdt_build::messages::{DiagnosticMessage, Message, Status};
-use fdt_build::Format;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::path::PathBuf;
@@ -65,14 +65,20 @@ fn plan(a: &BatchArgs) -> Result<Batch, (i32, Vec<DiagnosticMessage>, String)> {
                 let n = diags.error_count();
                 (
                     1,
-                    diags.iter().map(|d| DiagnosticMessage::new(d, &sources)).collect(),
-                    format!("the manifest has {n} error{}", if n == 1 { "" } else { "s" }),
+                    diags
+                        .iter()
+                        .map(|d| DiagnosticMessage::new(d, &sources))
+                        .collect(),
+                    format!(
+                        "the manifest has {n} error{}",
+                        if n == 1 { "" } else { "s" }
+                    ),
                 )
             }
             Err(m) => (2, Vec::new(), m),
         });
     }
-    if a.inputs.len() % 2 != 0 {
+    if !a.inputs.len().is_multiple_of(2) {
         return Err((
             2,
             Vec::new(),
@@ -82,7 +88,10 @@ fn plan(a: &BatchArgs) -> Result<Batch, (i32, Vec<DiagnosticMessage>, String)> {
     let formats = a
         .format
         .iter()
-        .map(|f| f.parse::<Format>().map_err(|e| (2, Vec::new(), e.to_string())))
+        .map(|f| {
+            f.parse::<Format>()
+                .map_err(|e| (2, Vec::new(), e.to_string()))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let pairs: Vec<(PathBuf, PathBuf)> = a
         .inputs
@@ -112,9 +121,18 @@ pub fn run(a: &BatchArgs) -> i32 {
         Err((code, diags, msg)) => {
             if json {
                 for d in diags {
-                    emit(&Message::Diagnostic { model: String::new(), diagnostic: d });
+                    emit(&Message::Diagnostic {
+                        model: String::new(),
+                        diagnostic: d,
+                    });
                 }
-                emit(&Message::BatchFinished { success: false, built: 0, fresh: 0, failed: 0, skipped: 0 });
+                emit(&Message::BatchFinished {
+                    success: false,
+                    built: 0,
+                    fresh: 0,
+                    failed: 0,
+                    skipped: 0,
+                });
             } else {
                 for d in &diags {
                     eprint!("{}", d.rendered);
@@ -137,7 +155,9 @@ pub fn run(a: &BatchArgs) -> i32 {
             ProgressDrawTarget::hidden()
         },
     );
-    if let Ok(style) = ProgressStyle::with_template("{spinner} [{elapsed}] {bar:30} {pos}/{len} {wide_msg}") {
+    if let Ok(style) =
+        ProgressStyle::with_template("{spinner} [{elapsed}] {bar:30} {pos}/{len} {wide_msg}")
+    {
         bar.set_style(style);
     }
     bar.enable_steady_tick(std::time::Duration::from_millis(120));
@@ -149,7 +169,10 @@ pub fn run(a: &BatchArgs) -> i32 {
             bar.inc(1);
             if json {
                 for d in &report.diagnostics {
-                    emit(&Message::Diagnostic { model: report.name.clone(), diagnostic: d.clone() });
+                    emit(&Message::Diagnostic {
+                        model: report.name.clone(),
+                        diagnostic: d.clone(),
+                    });
                 }
                 emit(&Message::ModelFinished {
                     model: report.name.clone(),
@@ -206,14 +229,41 @@ pub fn run(a: &BatchArgs) -> i32 {
         report.count(Status::Skipped),
     );
     if json {
-        emit(&Message::BatchFinished { success: report.success(), built, fresh, failed, skipped });
+        emit(&Message::BatchFinished {
+            success: report.success(),
+            built,
+            fresh,
+            failed,
+            skipped,
+        });
     } else if !a.quiet || failed > 0 {
         eprintln!(
             "batch: {built} built, {fresh} fresh, {failed} failed{} in {:.2} s (-j {})",
-            if skipped > 0 { format!(", {skipped} skipped") } else { String::new() },
+            if skipped > 0 {
+                format!(", {skipped} skipped")
+            } else {
+                String::new()
+            },
             start.elapsed().as_secs_f64(),
             opts.jobs
         );
     }
     code
+}
+
+/// A spinner on standard error for one long build, drawn only on a terminal and without
+/// `quiet`; finish it with [`ProgressBar::finish_and_clear`].
+pub fn spinner(quiet: bool, message: &str) -> ProgressBar {
+    let target = if !quiet && std::io::stderr().is_terminal() {
+        ProgressDrawTarget::stderr()
+    } else {
+        ProgressDrawTarget::hidden()
+    };
+    let bar = ProgressBar::with_draw_target(None, target);
+    if let Ok(style) = ProgressStyle::with_template("{spinner} [{elapsed}] {msg}") {
+        bar.set_style(style);
+    }
+    bar.set_message(message.to_string());
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
 }

@@ -64,7 +64,10 @@ pub fn run(a: &RenderArgs) -> i32 {
     match result {
         Ok(n) => {
             if !a.quiet {
-                eprintln!("wrote {n} pictures and montage.png to {}", a.output.display());
+                eprintln!(
+                    "wrote {n} pictures and montage.png to {}",
+                    a.output.display()
+                );
             }
             0
         }
@@ -96,7 +99,7 @@ fn create_dir(dir: &Path) -> Result<(), Failure> {
 fn front_view(scene: &Scene, ev: &Evaluator, size: u32) -> View {
     let pos = world_positions(scene);
     let targets: Vec<&str> = ev.mesh_targets().collect();
-    let faces: Vec<&glam::DVec3> = pos
+    let faces: Vec<_> = pos
         .iter()
         .enumerate()
         .filter(|(i, _)| targets.contains(&scene.mesh_label(fdt_scene::MeshId(*i as u32)).as_str()))
@@ -133,7 +136,11 @@ fn render(session: &mut Session, a: &RenderArgs) -> Result<usize, Failure> {
             select2: 0,
             intensity2: 0.0,
         });
-        shots.push((format!("expression-{}-{name}", i + 1), name.to_ascii_uppercase(), f));
+        shots.push((
+            format!("expression-{}-{name}", i + 1),
+            name.to_ascii_uppercase(),
+            f,
+        ));
     }
     for (i, (file, label)) in VISEMES.iter().enumerate() {
         let mut f = FapValues::new();
@@ -142,7 +149,11 @@ fn render(session: &mut Session, a: &RenderArgs) -> Result<usize, Failure> {
             select2: 0,
             blend: HIGH_LEVEL_FULL,
         });
-        shots.push((format!("viseme-{:02}-{file}", i + 1), format!("{} {label}", i + 1), f));
+        shots.push((
+            format!("viseme-{:02}-{file}", i + 1),
+            format!("{} {label}", i + 1),
+            f,
+        ));
     }
     let mut tiles = Vec::new();
     for (file, label, faps) in &shots {

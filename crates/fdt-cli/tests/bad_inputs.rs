@@ -10,6 +10,10 @@
 //! - `stream.fap`: `fdt-build play MODEL SEMANTICS --fap stream.fap -o OUT.glb`;
 //! - otherwise a build: `fdt-build model.* semantics.toml -o OUT.fdt`.
 //!
+//! `tests/bad-inputs/known-bugs/` holds inputs that are accepted today but must not be; they run
+//! in the ignored test `known_bugs_fail_cleanly` (`cargo test -p fdt-cli --test bad_inputs --
+//! --ignored`) until the bug is fixed, when the case moves up into the corpus.
+//!
 //! A missing model or semantics file is the small test head's (`tests/heads/`), so that a
 //! semantics case needs only its `semantics.toml` and a model case that fails before the
 //! semantics are read needs only its model. The child runs in the case's folder with relative
@@ -58,6 +62,7 @@ struct Case {
 /// Cases whose input has no line and column to point at: binary data, missing or unreadable
 /// files, limits on the whole file.
 const UNLOCATED: &[&str] = &[
+    "fap-binary-garbage",
     "fdt-bad-crc",
     "fdt-empty",
     "fdt-future-version",
@@ -76,7 +81,10 @@ const UNLOCATED: &[&str] = &[
     "gltf-buffer-missing",
     "inspect-unknown-format",
     "json-truncated",
+    "sem-binary-garbage",
     "sem-fp-list-missing",
+    "sem-latin1",
+    "sem-utf16",
     "vrml-gz-corrupt",
     "vrml-gz-truncated",
     "vrml-inline-missing",
@@ -119,7 +127,11 @@ fn committed_case(dir: &Path, out_dir: &Path) -> Case {
             out_dir.join("out.glb").to_string_lossy().into_owned(),
         ]
     } else {
-        build_args(&rel(dir, &model), &rel(dir, &semantics), &out_dir.join("out.fdt"))
+        build_args(
+            &rel(dir, &model),
+            &rel(dir, &semantics),
+            &out_dir.join("out.fdt"),
+        )
     };
     Case {
         located: !UNLOCATED.contains(&name.as_str()),
@@ -172,7 +184,11 @@ fn generated_cases(work: &Path, out_dir: &Path) -> Vec<Case> {
     let d = work.join("gen-vrml-gzip-bomb");
     std::fs::create_dir_all(&d).unwrap();
     gzip_bomb(&d.join("model.wrl.gz"), 64);
-    add("gen-vrml-gzip-bomb", d, build_args("model.wrl.gz", &sem, &out));
+    add(
+        "gen-vrml-gzip-bomb",
+        d,
+        build_args("model.wrl.gz", &sem, &out),
+    );
 
     // 10^5 nested Groups.
     let d = work.join("gen-vrml-deep-nesting");
@@ -184,7 +200,11 @@ fn generated_cases(work: &Path, out_dir: &Path) -> Vec<Case> {
         "] } ".repeat(n)
     );
     std::fs::write(d.join("model.wrl"), text).unwrap();
-    add("gen-vrml-deep-nesting", d, build_args("model.wrl", &sem, &out));
+    add(
+        "gen-vrml-deep-nesting",
+        d,
+        build_args("model.wrl", &sem, &out),
+    );
 
     // 10^5 nested arrays in the semantics file.
     let d = work.join("gen-sem-deep-nesting");
@@ -196,7 +216,11 @@ fn generated_cases(work: &Path, out_dir: &Path) -> Vec<Case> {
     );
     std::fs::write(d.join("semantics.toml"), text).unwrap();
     let model = default_model().to_string_lossy().into_owned();
-    add("gen-sem-deep-nesting", d, build_args(&model, "semantics.toml", &out));
+    add(
+        "gen-sem-deep-nesting",
+        d,
+        build_args(&model, "semantics.toml", &out),
+    );
 
     // 10^5 nested JSON arrays in a glTF.
     let d = work.join("gen-gltf-deep-nesting");
@@ -207,12 +231,20 @@ fn generated_cases(work: &Path, out_dir: &Path) -> Vec<Case> {
         "]".repeat(n)
     );
     std::fs::write(d.join("model.gltf"), text).unwrap();
-    add("gen-gltf-deep-nesting", d, build_args("model.gltf", &sem, &out));
+    add(
+        "gen-gltf-deep-nesting",
+        d,
+        build_args("model.gltf", &sem, &out),
+    );
 
     // A directory where a model file belongs.
     let d = work.join("gen-model-is-directory");
     std::fs::create_dir_all(d.join("model.wrl")).unwrap();
-    add("gen-model-is-directory", d, build_args("model.wrl", &sem, &out));
+    add(
+        "gen-model-is-directory",
+        d,
+        build_args("model.wrl", &sem, &out),
+    );
 
     // A directory where the semantics file belongs.
     let d = work.join("gen-semantics-is-directory");
@@ -226,7 +258,11 @@ fn generated_cases(work: &Path, out_dir: &Path) -> Vec<Case> {
     // A model that does not exist.
     let d = work.join("gen-model-missing");
     std::fs::create_dir_all(&d).unwrap();
-    add("gen-model-missing", d, build_args("no-such-model.wrl", &sem, &out));
+    add(
+        "gen-model-missing",
+        d,
+        build_args("no-such-model.wrl", &sem, &out),
+    );
 
     // A valid build whose output folder does not exist.
     let d = work.join("gen-output-folder-missing");
@@ -259,7 +295,26 @@ fn run(case: &Case) -> Output {
 fn normalise(text: &str, case: &Case) -> String {
     let mut s = text.replace(&*case.out_dir.to_string_lossy(), "[OUT]");
     s = s.replace(&*case.dir.to_string_lossy(), "[CASE]");
-    s.replace(&*root().to_string_lossy(), "[ROOT]")
+    s = s.replace(&*root().to_string_lossy(), "[ROOT]");
+    // The random part of a temporary file's name (`write_atomic`'s `.fdt-build-XXXXXX.tmp`).
+    let mut out = String::with_capacity(s.len());
+    let mut rest = s.as_str();
+    while let Some(i) = rest.find(".fdt-build-") {
+        let after = &rest[i + ".fdt-build-".len()..];
+        match after.find(".tmp") {
+            Some(j) if j <= 16 && after[..j].bytes().all(|b| b.is_ascii_alphanumeric()) => {
+                out.push_str(&rest[..i]);
+                out.push_str(".fdt-build-[RANDOM].tmp");
+                rest = &after[j + ".tmp".len()..];
+            }
+            _ => {
+                out.push_str(&rest[..i + 1]);
+                rest = &rest[i + 1..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// True when `text` has `name:line:col` with numbers for line and column.
@@ -284,7 +339,7 @@ fn every_bad_input_fails_cleanly() {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(corpus())
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
+        .filter(|p| p.is_dir() && !p.ends_with("known-bugs"))
         .collect();
     dirs.sort();
     let mut cases = Vec::new();
@@ -325,7 +380,11 @@ fn every_bad_input_fails_cleanly() {
         if !left.is_empty() {
             failures.push(format!("{}: output left behind: {left:?}", case.name));
         }
-        let snapshot = format!("exit code: {}\n{}", code.unwrap_or(-1), normalise(&stderr, case));
+        let snapshot = format!(
+            "exit code: {}\n{}",
+            code.unwrap_or(-1),
+            normalise(&stderr, case)
+        );
         insta::with_settings!({ prepend_module_to_snapshot => true, description => case.args.join(" ") }, {
             insta::assert_snapshot!(case.name.clone(), snapshot);
         });
@@ -339,6 +398,35 @@ fn every_bad_input_fails_cleanly() {
     );
 }
 
+#[test]
+#[ignore = "known bugs: the inputs in tests/bad-inputs/known-bugs/ are accepted (exit 0)"]
+fn known_bugs_fail_cleanly() {
+    let out_root = tempfile::tempdir().unwrap();
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(corpus().join("known-bugs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    let mut failures = Vec::new();
+    for d in &dirs {
+        let out = out_root
+            .path()
+            .join(d.file_name().unwrap())
+            .canonicalize_or_create();
+        let case = committed_case(d, &out);
+        let o = run(&case);
+        if !matches!(o.status.code(), Some(1) | Some(2)) {
+            failures.push(format!("{}: exit {:?}", case.name, o.status.code()));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "known bugs still there:\n{}",
+        failures.join("\n")
+    );
+}
+
 /// Creates a folder and returns its canonical path (the child sees canonical paths).
 trait CanonicalizeOrCreate {
     fn canonicalize_or_create(&self) -> PathBuf;
@@ -349,6 +437,21 @@ impl CanonicalizeOrCreate for PathBuf {
         std::fs::create_dir_all(self).unwrap();
         self.canonicalize().unwrap()
     }
+}
+
+#[test]
+fn temporary_names_are_normalised() {
+    let case = Case {
+        name: String::new(),
+        dir: PathBuf::from("/nowhere/case"),
+        args: Vec::new(),
+        out_dir: PathBuf::from("/nowhere/out"),
+        located: false,
+    };
+    assert_eq!(
+        normalise("at path \"/nowhere/out/x/.fdt-build-gxqHnv.tmp\"", &case),
+        "at path \"[OUT]/x/.fdt-build-[RANDOM].tmp\""
+    );
 }
 
 #[test]

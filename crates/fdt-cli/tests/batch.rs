@@ -15,12 +15,24 @@ fn tree() -> tempfile::TempDir {
     let r = repo();
     for m in ["a", "b"] {
         std::fs::create_dir_all(dir.path().join(m)).unwrap();
-        std::fs::copy(r.join("tests/heads/small-head.wrl"), dir.path().join(m).join("head.wrl")).unwrap();
-        std::fs::copy(r.join("tests/heads/small-head.toml"), dir.path().join(m).join("semantics.toml")).unwrap();
+        std::fs::copy(
+            r.join("tests/heads/small-head.wrl"),
+            dir.path().join(m).join("head.wrl"),
+        )
+        .unwrap();
+        std::fs::copy(
+            r.join("tests/heads/small-head.toml"),
+            dir.path().join(m).join("semantics.toml"),
+        )
+        .unwrap();
     }
     std::fs::create_dir_all(dir.path().join("c/parts")).unwrap();
     for f in ["head.wrl", "semantics.toml", "parts/small-head.wrl"] {
-        std::fs::copy(r.join("tests/batch/inline-head").join(f), dir.path().join("c").join(f)).unwrap();
+        std::fs::copy(
+            r.join("tests/batch/inline-head").join(f),
+            dir.path().join("c").join(f),
+        )
+        .unwrap();
     }
     write_manifest(dir.path(), "");
     dir
@@ -54,14 +66,22 @@ fn run_json(dir: &Path, args: &[&str]) -> (i32, Vec<(String, String)>, Vec<Value
     let mut status: Vec<(String, String)> = lines
         .iter()
         .filter(|v| v["reason"] == "model-finished")
-        .map(|v| (v["model"].as_str().unwrap().to_string(), v["status"].as_str().unwrap().to_string()))
+        .map(|v| {
+            (
+                v["model"].as_str().unwrap().to_string(),
+                v["status"].as_str().unwrap().to_string(),
+            )
+        })
         .collect();
     status.sort();
     (out.status.code().unwrap(), status, lines)
 }
 
 fn st(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
-    pairs.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect()
+    pairs
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect()
 }
 
 fn append(path: &Path, text: &str) {
@@ -131,7 +151,11 @@ fn the_fdt_header_carries_the_build_key_of_its_sidecar() {
     assert_ne!(header.input_hash, [0; 32]);
     let record = fdt_build::cache::read_record(&dir.path().join("out/a.fdt")).unwrap();
     assert_eq!(record.key, fdt_build::cache::hex(&header.input_hash));
-    let inputs: Vec<&str> = record.inputs.iter().map(|i| i.path.to_str().unwrap()).collect();
+    let inputs: Vec<&str> = record
+        .inputs
+        .iter()
+        .map(|i| i.path.to_str().unwrap())
+        .collect();
     assert_eq!(inputs, ["a/head.wrl", "a/semantics.toml"]);
     // The JSON output gets a sidecar too, with another key (the format is part of it).
     let json = fdt_build::cache::read_record(&dir.path().join("out/a.json")).unwrap();
@@ -142,7 +166,11 @@ fn the_fdt_header_carries_the_build_key_of_its_sidecar() {
 fn a_broken_model_fails_alone_with_its_location() {
     let dir = tree();
     let d = dir.path();
-    std::fs::copy(repo().join("tests/batch/broken-semantics.toml"), d.join("b/semantics.toml")).unwrap();
+    std::fs::copy(
+        repo().join("tests/batch/broken-semantics.toml"),
+        d.join("b/semantics.toml"),
+    )
+    .unwrap();
     let out = Command::cargo_bin("fdt-build")
         .unwrap()
         .current_dir(d)
@@ -154,13 +182,20 @@ fn a_broken_model_fails_alone_with_its_location() {
     assert!(stderr.contains("b/semantics.toml:23:37"), "{stderr}");
     assert!(stderr.contains("vertex 99999 is out of range"), "{stderr}");
     assert!(stderr.contains("error: b failed"), "{stderr}");
-    assert!(stderr.contains("batch: 2 built, 0 fresh, 1 failed"), "{stderr}");
+    assert!(
+        stderr.contains("batch: 2 built, 0 fresh, 1 failed"),
+        "{stderr}"
+    );
     for f in ["out/a.fdt", "out/a.json", "out/c.fdt", "out/c.json"] {
         assert!(d.join(f).exists(), "{f}");
     }
     assert!(!d.join("out/b.fdt").exists());
     // Fixed, it builds; the others stay fresh.
-    std::fs::copy(repo().join("tests/heads/small-head.toml"), d.join("b/semantics.toml")).unwrap();
+    std::fs::copy(
+        repo().join("tests/heads/small-head.toml"),
+        d.join("b/semantics.toml"),
+    )
+    .unwrap();
     let (code, s, _) = run_json(d, &["models.toml"]);
     assert_eq!(code, 0);
     assert_eq!(s, st(&[("a", "fresh"), ("b", "built"), ("c", "fresh")]));
@@ -170,10 +205,17 @@ fn a_broken_model_fails_alone_with_its_location() {
 fn fail_fast_stops_starting_models() {
     let dir = tree();
     let d = dir.path();
-    std::fs::copy(repo().join("tests/batch/broken-semantics.toml"), d.join("a/semantics.toml")).unwrap();
+    std::fs::copy(
+        repo().join("tests/batch/broken-semantics.toml"),
+        d.join("a/semantics.toml"),
+    )
+    .unwrap();
     let (code, s, _) = run_json(d, &["models.toml", "-j", "1", "--fail-fast"]);
     assert_eq!(code, 1);
-    assert_eq!(s, st(&[("a", "failed"), ("b", "skipped"), ("c", "skipped")]));
+    assert_eq!(
+        s,
+        st(&[("a", "failed"), ("b", "skipped"), ("c", "skipped")])
+    );
     assert!(!d.join("out/b.fdt").exists());
 }
 
@@ -201,7 +243,12 @@ fn a_manifest_error_points_into_the_manifest() {
 fn pairs_build_the_same_bytes_with_any_job_count() {
     let dir = tree();
     let d = dir.path();
-    let pairs = ["a/head.wrl", "a/semantics.toml", "c/head.wrl", "c/semantics.toml"];
+    let pairs = [
+        "a/head.wrl",
+        "a/semantics.toml",
+        "c/head.wrl",
+        "c/semantics.toml",
+    ];
     let mut j1 = vec!["--out-dir", "j1", "--format", "fdt,json", "-j", "1"];
     j1.extend(pairs);
     let mut j2 = vec!["--out-dir", "j2", "--format", "fdt,json", "-j", "2"];
@@ -221,7 +268,12 @@ fn pairs_build_the_same_bytes_with_any_job_count() {
     fix(&mut j2);
     assert_eq!(run_json(d, &j1).0, 0);
     assert_eq!(run_json(d, &j2).0, 0);
-    for f in ["head.fdt", "head.json", "inline-head.fdt", "inline-head.json"] {
+    for f in [
+        "head.fdt",
+        "head.json",
+        "inline-head.fdt",
+        "inline-head.json",
+    ] {
         assert_eq!(
             std::fs::read(d.join("j1").join(f)).unwrap(),
             std::fs::read(d.join("j2").join(f)).unwrap(),
@@ -236,7 +288,9 @@ fn batch_over_the_shipped_models() {
     // so the debug-build test stays short (the benchmark builds them whole).
     let dir = tempfile::tempdir().unwrap();
     let models = repo().join("models");
-    let mut text = String::from("[defaults]\nout_dir = \"out\"\nformats = [\"fdt\", \"json\"]\nhigh_level = false\nfaps = [3, 19, 31, 48]\n");
+    let mut text = String::from(
+        "[defaults]\nout_dir = \"out\"\nformats = [\"fdt\", \"json\"]\nhigh_level = false\nfaps = [3, 19, 31, 48]\n",
+    );
     let mut names = Vec::new();
     for e in std::fs::read_dir(&models).unwrap() {
         let p = e.unwrap().path();

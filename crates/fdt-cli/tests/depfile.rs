@@ -13,7 +13,11 @@ fn inline_head() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir_all(dir.path().join("parts")).unwrap();
     for f in ["head.wrl", "semantics.toml", "parts/small-head.wrl"] {
-        std::fs::copy(repo().join("tests/batch/inline-head").join(f), dir.path().join(f)).unwrap();
+        std::fs::copy(
+            repo().join("tests/batch/inline-head").join(f),
+            dir.path().join(f),
+        )
+        .unwrap();
     }
     dir
 }
@@ -24,7 +28,15 @@ fn single_build_depfile_lists_model_inlines_and_semantics() {
     Command::cargo_bin("fdt-build")
         .unwrap()
         .current_dir(dir.path())
-        .args(["head.wrl", "semantics.toml", "-o", "out.fdt", "--depfile", "out.fdt.d", "-q"])
+        .args([
+            "head.wrl",
+            "semantics.toml",
+            "-o",
+            "out.fdt",
+            "--depfile",
+            "out.fdt.d",
+            "-q",
+        ])
         .assert()
         .success();
     let text = std::fs::read_to_string(dir.path().join("out.fdt.d")).unwrap();
@@ -75,9 +87,16 @@ fn have_ninja() -> bool {
 }
 
 fn ninja(dir: &Path) -> String {
-    let out = std::process::Command::new("ninja").current_dir(dir).output().unwrap();
+    let out = std::process::Command::new("ninja")
+        .current_dir(dir)
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout).to_string();
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     text
 }
 

@@ -20,7 +20,10 @@ fn check_schema(v: &Value) {
     };
     match v["reason"].as_str().expect("reason") {
         "diagnostic" => {
-            keys(&["reason", "model", "severity", "code", "message", "location", "help", "notes", "rendered"]);
+            keys(&[
+                "reason", "model", "severity", "code", "message", "location", "help", "notes",
+                "rendered",
+            ]);
             assert!(["error", "warning", "note"].contains(&v["severity"].as_str().unwrap()));
             assert!(v["message"].is_string() && v["rendered"].is_string() && v["notes"].is_array());
             if !v["location"].is_null() {
@@ -30,11 +33,24 @@ fn check_schema(v: &Value) {
             }
         }
         "model-finished" => {
-            keys(&["reason", "model", "status", "outputs", "inputs", "error", "duration_ms"]);
-            assert!(["built", "fresh", "failed", "skipped"].contains(&v["status"].as_str().unwrap()));
+            keys(&[
+                "reason",
+                "model",
+                "status",
+                "outputs",
+                "inputs",
+                "error",
+                "duration_ms",
+            ]);
+            assert!(
+                ["built", "fresh", "failed", "skipped"].contains(&v["status"].as_str().unwrap())
+            );
             assert!(v["outputs"].is_array() && v["inputs"].is_array());
             assert!(v["duration_ms"].is_u64());
-            assert_eq!(v["error"].is_null(), v["status"] != "failed" && v["status"] != "skipped");
+            assert_eq!(
+                v["error"].is_null(),
+                v["status"] != "failed" && v["status"] != "skipped"
+            );
         }
         "batch-finished" => {
             keys(&["reason", "success", "built", "fresh", "failed", "skipped"]);
@@ -52,26 +68,56 @@ fn check_schema(v: &Value) {
 fn json_lines_parse_and_follow_the_schema() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    std::fs::copy(repo().join("tests/heads/small-head.wrl"), d.join("good.wrl")).unwrap();
-    std::fs::copy(repo().join("tests/heads/small-head.toml"), d.join("good.toml")).unwrap();
+    std::fs::copy(
+        repo().join("tests/heads/small-head.wrl"),
+        d.join("good.wrl"),
+    )
+    .unwrap();
+    std::fs::copy(
+        repo().join("tests/heads/small-head.toml"),
+        d.join("good.toml"),
+    )
+    .unwrap();
     std::fs::copy(repo().join("tests/heads/small-head.wrl"), d.join("bad.wrl")).unwrap();
-    std::fs::copy(repo().join("tests/batch/broken-semantics.toml"), d.join("bad.toml")).unwrap();
+    std::fs::copy(
+        repo().join("tests/batch/broken-semantics.toml"),
+        d.join("bad.toml"),
+    )
+    .unwrap();
     let out = Command::cargo_bin("fdt-build")
         .unwrap()
         .current_dir(d)
-        .args(["batch", "good.wrl", "good.toml", "bad.wrl", "bad.toml", "--out-dir", "o"])
+        .args([
+            "batch",
+            "good.wrl",
+            "good.toml",
+            "bad.wrl",
+            "bad.toml",
+            "--out-dir",
+            "o",
+        ])
         .args(["--message-format", "json", "-j", "2"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let stdout = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<Value> = stdout.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let lines: Vec<Value> = stdout
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
     for v in &lines {
         check_schema(v);
     }
     let last = lines.last().unwrap();
     assert_eq!(last["reason"], "batch-finished");
-    assert_eq!((last["success"].clone(), last["built"].clone(), last["failed"].clone()), (false.into(), 1.into(), 1.into()));
+    assert_eq!(
+        (
+            last["success"].clone(),
+            last["built"].clone(),
+            last["failed"].clone()
+        ),
+        (false.into(), 1.into(), 1.into())
+    );
     let diag = lines
         .iter()
         .find(|v| v["reason"] == "diagnostic" && v["severity"] == "error")
@@ -79,7 +125,13 @@ fn json_lines_parse_and_follow_the_schema() {
     assert_eq!(diag["model"], "bad");
     assert_eq!(diag["code"], "semantics::vertex-out-of-range");
     assert_eq!(diag["location"]["file"], "bad.toml");
-    assert_eq!((diag["location"]["line"].as_u64(), diag["location"]["column"].as_u64()), (Some(23), Some(37)));
+    assert_eq!(
+        (
+            diag["location"]["line"].as_u64(),
+            diag["location"]["column"].as_u64()
+        ),
+        (Some(23), Some(37))
+    );
     let good = lines
         .iter()
         .find(|v| v["reason"] == "model-finished" && v["model"] == "good")

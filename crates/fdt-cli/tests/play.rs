@@ -87,7 +87,9 @@ fn culprits(
             let v = faps.get(id)?;
             let mut one = FapValues::new();
             one.set(id, v);
-            let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(&m.scene, ev, &one));
+            let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(
+                &m.scene, ev, &one,
+            ));
             (fdt_render::pose::triangle_flips(neutral, &posed[mi], tris) > 0).then_some((id, v))
         })
         .collect()
@@ -104,10 +106,14 @@ fn check_frames(m: &Model, name: &str) {
         .collect();
     let mut moved = 0.0f64;
     for (f, faps) in frames.iter().enumerate() {
-        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(&m.scene, &ev, faps));
+        let posed =
+            fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(&m.scene, &ev, faps));
         for (mi, pos) in posed.iter().enumerate() {
             let label = m.scene.mesh_label(MeshId(mi as u32));
-            assert!(pos.iter().all(|p| p.is_finite()), "{name} frame {f}: NaN in {label}");
+            assert!(
+                pos.iter().all(|p| p.is_finite()),
+                "{name} frame {f}: NaN in {label}"
+            );
             let flips = fdt_render::pose::triangle_flips(&neutral[mi], pos, &tris[mi]);
             if flips > 0 {
                 panic!(
@@ -183,7 +189,12 @@ fn gltf_world_at(bytes: &[u8], key: usize) -> Vec<Option<(Vec<DVec3>, Vec<u32>)>
             let (t, r, s) = n.transform().decomposed();
             Trs {
                 t: to_d3(t),
-                r: DQuat::from_xyzw(f64::from(r[0]), f64::from(r[1]), f64::from(r[2]), f64::from(r[3])),
+                r: DQuat::from_xyzw(
+                    f64::from(r[0]),
+                    f64::from(r[1]),
+                    f64::from(r[2]),
+                    f64::from(r[3]),
+                ),
                 s: to_d3(s),
             }
         })
@@ -211,7 +222,12 @@ fn gltf_world_at(bytes: &[u8], key: usize) -> Vec<Option<(Vec<DVec3>, Vec<u32>)>
                 ReadOutputs::MorphTargetWeights(it) => {
                     let all: Vec<f32> = it.into_f32().collect();
                     let n = all.len() / times.len();
-                    weights[node] = Some(all[key * n..(key + 1) * n].iter().map(|&w| f64::from(w)).collect());
+                    weights[node] = Some(
+                        all[key * n..(key + 1) * n]
+                            .iter()
+                            .map(|&w| f64::from(w))
+                            .collect(),
+                    );
                 }
             }
         }
@@ -236,12 +252,17 @@ fn gltf_world_at(bytes: &[u8], key: usize) -> Vec<Option<(Vec<DVec3>, Vec<u32>)>
         if out[mesh.index()].is_some() {
             continue;
         }
-        let Some(prim) = mesh.primitives().next() else { continue };
+        let Some(prim) = mesh.primitives().next() else {
+            continue;
+        };
         let r = prim.reader(get);
         let mut pos: Vec<DVec3> = r.read_positions().unwrap().map(to_d3).collect();
         let w = weights[node.index()]
             .clone()
-            .or_else(|| mesh.weights().map(|w| w.iter().map(|&x| f64::from(x)).collect()))
+            .or_else(|| {
+                mesh.weights()
+                    .map(|w| w.iter().map(|&x| f64::from(x)).collect())
+            })
             .unwrap_or_default();
         for (k, (tp, _, _)) in r.read_morph_targets().enumerate() {
             let wk = w.get(k).copied().unwrap_or(0.0);
@@ -271,13 +292,23 @@ fn check_glb_matches_evaluator(m: &Model, name: &str, glb: &Path, step: usize) {
     let mut worst = 0.0f64;
     let mut compared = 0usize;
     for key in (0..frames.len()).step_by(step) {
-        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(&m.scene, &ev, &frames[key]));
+        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(
+            &m.scene,
+            &ev,
+            &frames[key],
+        ));
         let from_gltf = gltf_world_at(&bytes, key);
         for (mi, pos) in posed.iter().enumerate() {
-            let Some(Some((gpos, gidx))) = from_gltf.get(mi) else { continue };
+            let Some(Some((gpos, gidx))) = from_gltf.get(mi) else {
+                continue;
+            };
             // The writer emits the triangles in this order, one glTF index per corner.
             let tris = fdt_render::pose::mesh_triangles(&m.scene, MeshId(mi as u32));
-            assert_eq!(gidx.len(), 3 * tris.len(), "{name}: mesh {mi} triangle count");
+            assert_eq!(
+                gidx.len(),
+                3 * tris.len(),
+                "{name}: mesh {mi} triangle count"
+            );
             for (j, &g) in gidx.iter().enumerate() {
                 let src = tris[j / 3][j % 3] as usize;
                 let d = gpos[g as usize].distance(pos[src]);
@@ -291,7 +322,9 @@ fn check_glb_matches_evaluator(m: &Model, name: &str, glb: &Path, step: usize) {
         worst <= tol,
         "{name}: glTF and evaluator differ by {worst} (tolerance {tol})"
     );
-    eprintln!("{name}: {compared} corners compared, worst difference {worst:e} (tolerance {tol:e})");
+    eprintln!(
+        "{name}: {compared} corners compared, worst difference {worst:e} (tolerance {tol:e})"
+    );
 }
 
 /// Runs the Khronos validator; `None` when it is not installed (fails under CI=true).
@@ -311,7 +344,8 @@ fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
         .args(files)
         .output()
         .expect("node runs");
-    let text = String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
     Some((out.status.success(), text))
 }
 
@@ -326,7 +360,11 @@ fn check_model_glbs(m: &Model, step: usize) {
     if let Some((ok, report)) = validate(&files) {
         eprintln!("{report}");
         assert!(ok, "the validator found errors:\n{report}");
-        assert_eq!(report.matches(": 0 error(s)").count(), files.len(), "{report}");
+        assert_eq!(
+            report.matches(": 0 error(s)").count(),
+            files.len(),
+            "{report}"
+        );
     }
 }
 
@@ -368,7 +406,11 @@ fn obj_frames_are_written_one_per_frame() {
     let v: Vec<&str> = text.lines().filter(|l| l.starts_with("v ")).collect();
     let expect: usize = m.scene.meshes.iter().map(|m| m.positions.len()).sum();
     assert_eq!(v.len(), expect);
-    assert!(v.iter().all(|l| l.split(' ').skip(1).all(|x| x.parse::<f64>().is_ok_and(f64::is_finite))));
+    assert!(v.iter().all(|l| {
+        l.split(' ')
+            .skip(1)
+            .all(|x| x.parse::<f64>().is_ok_and(f64::is_finite))
+    }));
     let mut sources = fdt_diag::SourceMap::new();
     fdt_scene::obj::read(&out.join("frame_0050.obj"), &mut sources).expect("OBJ reads");
 }
@@ -395,4 +437,41 @@ fn a_broken_stream_is_reported_with_its_location() {
     assert!(err.contains("broken.fap:2:6"), "{err}");
     assert!(err.contains("a mask line needs 68 values"), "{err}");
     assert!(!tmp.path().join("x.glb").exists());
+}
+
+#[test]
+fn render_draws_neutral_expressions_visemes_and_a_montage() {
+    let m = small();
+    let tmp = tempfile::tempdir().unwrap();
+    Command::cargo_bin("fdt-build")
+        .unwrap()
+        .arg("render")
+        .arg(&m.wrl)
+        .arg(&m.toml)
+        .arg("-o")
+        .arg(tmp.path())
+        .arg("--size")
+        .arg("64")
+        .assert()
+        .success();
+    let mut pngs: Vec<String> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    pngs.sort();
+    assert_eq!(pngs.len(), 1 + 6 + 14 + 1, "{pngs:?}");
+    for f in [
+        "neutral.png",
+        "expression-1-joy.png",
+        "viseme-14-u.png",
+        "montage.png",
+    ] {
+        let bytes = std::fs::read(tmp.path().join(f)).unwrap();
+        assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{f}");
+    }
+    // Full-intensity joy differs from the neutral face.
+    assert_ne!(
+        std::fs::read(tmp.path().join("neutral.png")).unwrap(),
+        std::fs::read(tmp.path().join("expression-1-joy.png")).unwrap()
+    );
 }

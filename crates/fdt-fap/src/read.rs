@@ -146,15 +146,16 @@ impl Reader<'_> {
                 "version",
                 version.span,
                 "unknown version",
-                format!("FAP stream version `{}` is not 2.0 or 2.1; reading it as 2.1", version.text),
+                format!(
+                    "FAP stream version `{}` is not 2.0 or 2.1; reading it as 2.1",
+                    version.text
+                ),
                 "",
             );
         }
         let name_tokens = &t[1..t.len() - 2];
         let name = match (name_tokens.first(), name_tokens.last()) {
-            (Some(a), Some(b)) => {
-                self.text[a.span.start as usize..b.span.end as usize].to_string()
-            }
+            (Some(a), Some(b)) => self.text[a.span.start as usize..b.span.end as usize].to_string(),
             _ => String::new(),
         };
         let fps_tok = t[t.len() - 2];
@@ -257,8 +258,14 @@ impl Reader<'_> {
             self.error(
                 "data-length",
                 span,
-                if n > expected { "extra values" } else { "values missing here" },
-                format!("the data line has {n} values, the mask line before it asks for {expected}"),
+                if n > expected {
+                    "extra values"
+                } else {
+                    "values missing here"
+                },
+                format!(
+                    "the data line has {n} values, the mask line before it asks for {expected}"
+                ),
                 &note,
             );
             return None;
@@ -331,7 +338,10 @@ impl Reader<'_> {
                 "intensity-range",
                 t.span,
                 "outside 0..=63",
-                format!("{what} `{}` is outside 0..=63; the tables are extrapolated", t.text),
+                format!(
+                    "{what} `{}` is outside 0..=63; the tables are extrapolated",
+                    t.text
+                ),
                 "",
             );
         }

@@ -7,7 +7,9 @@ use fdt_fap::{ExpressionFields, FapFrame, FapStream, VisemeFields, read, write};
 use proptest::prelude::*;
 
 fn repo_file(rel: &str) -> String {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel);
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
@@ -102,7 +104,12 @@ fn fap1_and_fap2_take_4_and_6_values() {
     let f = &s.frames[0];
     assert_eq!(
         f.viseme,
-        Some(VisemeFields { select1: 3, select2: 7, blend: 40.0, def: 0 })
+        Some(VisemeFields {
+            select1: 3,
+            select2: 7,
+            blend: 40.0,
+            def: 0
+        })
     );
     assert_eq!(
         f.expression,
@@ -117,7 +124,10 @@ fn fap1_and_fap2_take_4_and_6_values() {
     );
     assert_eq!(f.get(3), Some(-80.0));
     let v = s.fap_values();
-    assert_eq!(v[0].viseme.map(|b| (b.select1, b.select2, b.blend)), Some((3, 7, 40.0)));
+    assert_eq!(
+        v[0].viseme.map(|b| (b.select1, b.select2, b.blend)),
+        Some((3, 7, 40.0))
+    );
     assert_eq!(v[0].amplitude(2, 1), Some(50.0));
     assert_eq!(v[0].amplitude(2, 4), Some(13.0));
     assert_eq!(v[0].amplitude(1, 7), Some(23.0));
@@ -153,22 +163,40 @@ fn broken_streams_give_clear_errors() {
         ("bad_frame_count", format!("2.1 x 25 one\n{m3}\n0 1\n")),
         ("short_mask", "2.1 x 25 1\n0 0 1 0\n0 1\n".into()),
         ("long_mask", format!("2.1 x 25 1\n{m3} 0 1\n0 1\n")),
-        ("bad_mask_value", format!("2.1 x 25 1\n{}\n0 1\n", m3.replacen("1", "2", 1))),
-        ("short_data", format!("2.1 x 25 1\n{}\n0 1\n", mask_line(&[3, 4, 5], 68))),
+        (
+            "bad_mask_value",
+            format!("2.1 x 25 1\n{}\n0 1\n", m3.replacen("1", "2", 1)),
+        ),
+        (
+            "short_data",
+            format!("2.1 x 25 1\n{}\n0 1\n", mask_line(&[3, 4, 5], 68)),
+        ),
         ("long_data", format!("2.1 x 25 1\n{m3}\n0 1 2 3\n")),
-        ("fap1_short", format!("2.1 x 25 1\n{}\n0 3 7 40\n", mask_line(&[1], 68))),
+        (
+            "fap1_short",
+            format!("2.1 x 25 1\n{}\n0 3 7 40\n", mask_line(&[1], 68)),
+        ),
         ("bad_number", format!("2.1 x 25 1\n{m3}\n0 1,5\n")),
         ("nan_value", format!("2.1 x 25 1\n{m3}\n0 NaN\n")),
         ("bad_frame_index", format!("2.1 x 25 1\n{m3}\n-1 5\n")),
-        ("bad_viseme", format!("2.1 x 25 1\n{}\n0 15 0 63 0\n", mask_line(&[1], 68))),
-        ("bad_expression", format!("2.1 x 25 1\n{}\n0 9 63 0 0 0 0\n", mask_line(&[2], 68))),
+        (
+            "bad_viseme",
+            format!("2.1 x 25 1\n{}\n0 15 0 63 0\n", mask_line(&[1], 68)),
+        ),
+        (
+            "bad_expression",
+            format!("2.1 x 25 1\n{}\n0 9 63 0 0 0 0\n", mask_line(&[2], 68)),
+        ),
         ("missing_data", format!("2.1 x 25 1\n{m3}\n")),
         ("frame_count", format!("2.1 x 25 3\n{m3}\n0 1\n{m3}\n1 2\n")),
     ];
     for (name, text) in cases {
         let err = parse(&format!("{name}.fap"), &text).expect_err(name);
         assert!(err.contains("error"), "{name}: {err}");
-        assert!(err.contains(&format!("{name}.fap:")), "{name} has a location: {err}");
+        assert!(
+            err.contains(&format!("{name}.fap:")),
+            "{name} has a location: {err}"
+        );
         insta::assert_snapshot!(name, err);
     }
 }
@@ -208,12 +236,21 @@ fn arb_frame() -> impl Strategy<Value = FapFrame> {
             for (i, v) in low.iter().enumerate() {
                 if let Some(v) = v {
                     // Mix whole and fractional values: both must round-trip exactly.
-                    let v = if i % 7 == 0 { f64::from(*v) + frac.fract() } else { f64::from(*v) };
+                    let v = if i % 7 == 0 {
+                        f64::from(*v) + frac.fract()
+                    } else {
+                        f64::from(*v)
+                    };
                     f.set(i as u8 + 3, v);
                 }
             }
             if let Some((a, b, c)) = vis {
-                f.set_viseme(VisemeFields { select1: a, select2: b, blend: f64::from(c), def: 0 });
+                f.set_viseme(VisemeFields {
+                    select1: a,
+                    select2: b,
+                    blend: f64::from(c),
+                    def: 0,
+                });
             }
             if let Some((a, b, c, d)) = expr {
                 f.set_expression(ExpressionFields {

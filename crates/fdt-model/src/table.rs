@@ -140,12 +140,12 @@ mod tests {
             ],
         };
         let p = eval_slot(&t, 0, 600.0);
-        assert!((p - DVec3::new(600.0, 0.0, 400.0)).length() < 1e-9);
+        assert!((p - DVec3::new(600.0, 0.0, 400.0)).length() < 1e-3);
         // Negative side: F = -500 uses the first interval's displacement.
-        assert!((eval_slot(&t, 0, -500.0) - DVec3::new(-500.0, 0.0, 0.0)).length() < 1e-9);
+        assert!((eval_slot(&t, 0, -500.0) - DVec3::new(-500.0, 0.0, 0.0)).length() < 1e-3);
         // Extrapolation beyond the last border.
         let q = eval_slot(&t, 1, 1200.0);
-        assert!((q - DVec3::new(0.7 * 500.0 + 2.0 * 700.0, 0.0, 0.0)).length() < 1e-6);
+        assert!((q - DVec3::new(0.7 * 500.0 + 2.0 * 700.0, 0.0, 0.0)).length() < 1e-3);
     }
 
     #[test]

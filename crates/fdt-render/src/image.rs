@@ -30,7 +30,11 @@ impl Image {
 
     /// Sets the pixel at `(x, y)`; outside is ignored.
     pub fn set(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as u64) < u64::from(self.width) && (y as u64) < u64::from(self.height) {
+        if x >= 0
+            && y >= 0
+            && (x as u64) < u64::from(self.width)
+            && (y as u64) < u64::from(self.height)
+        {
             self.pixels[y as usize * self.width as usize + x as usize] = c;
         }
     }
@@ -39,7 +43,11 @@ impl Image {
     pub fn blit(&mut self, src: &Image, x: i64, y: i64) {
         for sy in 0..src.height {
             for sx in 0..src.width {
-                self.set(x + i64::from(sx), y + i64::from(sy), src.pixels[(sy * src.width + sx) as usize]);
+                self.set(
+                    x + i64::from(sx),
+                    y + i64::from(sy),
+                    src.pixels[(sy * src.width + sx) as usize],
+                );
             }
         }
     }

@@ -35,7 +35,12 @@ fn mesh_of_label(scene: &Scene, label: &str) -> Option<MeshId> {
 pub fn neutral_state(t: &fdt_scene::TransformFields) -> TransformState {
     TransformState {
         translation: t.translation.to_array(),
-        rotation: [t.rotation.axis.x, t.rotation.axis.y, t.rotation.axis.z, t.rotation.angle],
+        rotation: [
+            t.rotation.axis.x,
+            t.rotation.axis.y,
+            t.rotation.axis.z,
+            t.rotation.angle,
+        ],
         scale: t.scale.to_array(),
     }
 }
@@ -88,7 +93,11 @@ pub fn world_positions(scene: &Scene) -> Vec<Vec<DVec3>> {
 /// triangle flip: the surface folded over). Degenerate neutral triangles are not counted.
 pub fn triangle_flips(neutral: &[DVec3], posed: &[DVec3], tris: &[[u32; 3]]) -> usize {
     let normal = |p: &[DVec3], t: &[u32; 3]| -> Option<DVec3> {
-        let [a, b, c] = [p.get(t[0] as usize)?, p.get(t[1] as usize)?, p.get(t[2] as usize)?];
+        let [a, b, c] = [
+            p.get(t[0] as usize)?,
+            p.get(t[1] as usize)?,
+            p.get(t[2] as usize)?,
+        ];
         Some((*b - *a).cross(*c - *a))
     };
     tris.iter()

@@ -36,9 +36,16 @@ impl View {
     }
 
     /// Like [`View::fit_front`] with the screen axes `right` and `up` (made orthonormal).
-    pub fn fit<'a>(points: impl IntoIterator<Item = &'a DVec3>, right: DVec3, up: DVec3, height: u32) -> View {
+    pub fn fit<'a>(
+        points: impl IntoIterator<Item = &'a DVec3>,
+        right: DVec3,
+        up: DVec3,
+        height: u32,
+    ) -> View {
         let right = right.try_normalize().unwrap_or(DVec3::X);
-        let up = (up - right * up.dot(right)).try_normalize().unwrap_or(DVec3::Y);
+        let up = (up - right * up.dot(right))
+            .try_normalize()
+            .unwrap_or(DVec3::Y);
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         let mut depth = 0.0;
         let mut n = 0usize;
@@ -55,14 +62,29 @@ impl View {
         }
         let height = height.max(8);
         if n == 0 {
-            return View { right, up, center: DVec3::ZERO, scale: 1.0, width: height, height };
+            return View {
+                right,
+                up,
+                center: DVec3::ZERO,
+                scale: 1.0,
+                width: height,
+                height,
+            };
         }
         let (w, h) = ((hi[0] - lo[0]).max(1e-12), (hi[1] - lo[1]).max(1e-12));
         let scale = f64::from(height) * 0.9 / h;
         let width = ((w * scale / 0.9).ceil() as u32).clamp(8, height * 4);
         let scale = scale.min(f64::from(width) * 0.9 / w);
-        let center = right * (lo[0] + hi[0]) / 2.0 + up * (lo[1] + hi[1]) / 2.0 + toward * depth / n as f64;
-        View { right, up, center, scale, width, height }
+        let center =
+            right * (lo[0] + hi[0]) / 2.0 + up * (lo[1] + hi[1]) / 2.0 + toward * depth / n as f64;
+        View {
+            right,
+            up,
+            center,
+            scale,
+            width,
+            height,
+        }
     }
 
     /// The direction from the scene towards the viewer.
@@ -99,7 +121,14 @@ pub fn mesh_color(scene: &Scene, mesh: MeshId) -> [f64; 3] {
 /// from the upper left front; both sides of a triangle are lit (mouth interiors show).
 pub fn render(view: &View, meshes: &[DrawMesh<'_>]) -> Image {
     let (w, h) = (view.width * SS, view.height * SS);
-    let mut color = vec![[BACKGROUND[0] as f32, BACKGROUND[1] as f32, BACKGROUND[2] as f32]; (w * h) as usize];
+    let mut color = vec![
+        [
+            BACKGROUND[0] as f32,
+            BACKGROUND[1] as f32,
+            BACKGROUND[2] as f32
+        ];
+        (w * h) as usize
+    ];
     let mut zbuf = vec![f64::NEG_INFINITY; (w * h) as usize];
     let toward = view.toward();
     let light = (toward * 0.85 + view.up * 0.45 - view.right * 0.3).normalize();
@@ -154,7 +183,8 @@ pub fn render(view: &View, meshes: &[DrawMesh<'_>]) -> Image {
                     let wa = ((b[0] - px) * (c[1] - py) - (b[1] - py) * (c[0] - px)) / area;
                     let wb = ((c[0] - px) * (a[1] - py) - (c[1] - py) * (a[0] - px)) / area;
                     let wc = 1.0 - wa - wb;
-                    if wa < 0.0 || wb < 0.0 || wc < 0.0 {
+                    // A little slack, so that pixels on a shared edge are not lost to rounding.
+                    if wa < -1e-9 || wb < -1e-9 || wc < -1e-9 {
                         continue;
                     }
                     let z = wa * a[2] + wb * b[2] + wc * c[2];
@@ -163,9 +193,13 @@ pub fn render(view: &View, meshes: &[DrawMesh<'_>]) -> Image {
                         continue;
                     }
                     zbuf[i] = z;
-                    let nrm = (na * wa + nb * wb + nc * wc).try_normalize().unwrap_or(toward);
+                    let nrm = (na * wa + nb * wb + nc * wc)
+                        .try_normalize()
+                        .unwrap_or(toward);
                     let shade = 0.25 + 0.75 * nrm.dot(light).abs();
-                    color[i] = m.color.map(|c| (c * shade * 255.0).clamp(0.0, 255.0) as f32);
+                    color[i] = m
+                        .color
+                        .map(|c| (c * shade * 255.0).clamp(0.0, 255.0) as f32);
                 }
             }
         }

@@ -104,6 +104,10 @@ pub fn read_bytes(
         name.to_string()
     };
     let file = sources.add(display, json_text.clone());
+    if let Some(d) = position_accessor_out_of_range(&json_text, file) {
+        diags.push(d);
+        return Err(LoadError::Invalid(diags));
+    }
     let gltf = match gltf::Gltf::from_slice(bytes) {
         Ok(g) => g,
         Err(e) => {
@@ -242,6 +246,34 @@ fn glb_json_chunk(bytes: &[u8]) -> Result<&[u8], String> {
 }
 
 /// A diagnostic for an error of the `gltf` crate, at the JSON position where it has one.
+/// A primitive whose POSITION names an accessor that does not exist. gltf-json's validation
+/// indexes the accessors with it before checking it (a panic), so this is checked first.
+fn position_accessor_out_of_range(json_text: &str, file: FileId) -> Option<Diagnostic> {
+    use gltf::json::mesh::Semantic;
+    use gltf::json::validation::Checked;
+    let root: gltf::json::Root = gltf::json::deserialize::from_str(json_text).ok()?;
+    let n = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            let Some(i) = prim.attributes.get(&Checked::Valid(Semantic::Positions)) else {
+                continue;
+            };
+            if i.value() >= n {
+                return Some(
+                    Diagnostic::error(format!(
+                        "mesh {m}, primitive {p}: POSITION names accessor {}, but the file has {n}",
+                        i.value()
+                    ))
+                    .with_code("gltf::validation")
+                    .with_label(file, find_key(json_text, "POSITION"), "this accessor index")
+                    .with_help("re-export the model; the file's accessor indices are broken"),
+                );
+            }
+        }
+    }
+    None
+}
+
 fn gltf_error(e: &gltf::Error, file: FileId, text: &str) -> Diagnostic {
     match e {
         gltf::Error::Deserialize(j) => {
@@ -535,6 +567,18 @@ impl Build<'_> {
         };
         let positions: Vec<DVec3> = pos.map(v3).collect();
         let n = positions.len();
+        if let Some(bad) = positions.iter().position(|v| !v.is_finite()) {
+            self.diags.push(
+                Diagnostic::error(format!(
+                    "`{label}` primitive {}: vertex {bad} has a position that is not a finite number",
+                    p.index()
+                ))
+                .with_code("gltf::bad-number")
+                .with_label(self.file, find_key(self.json, "POSITION"), "POSITION")
+                .with_help("the POSITION data must hold finite numbers (no NaN, no infinity)"),
+            );
+            return None;
+        }
         let indices: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None => (0..n as u32).collect(),

@@ -10,8 +10,9 @@ use std::path::{Path, PathBuf};
 /// How deep Inlines may include Inlines.
 const MAX_INLINE_DEPTH: usize = 32;
 
-/// Upper bound on a decompressed file (a gzip bomb guard).
-const MAX_DECODED: u64 = 1 << 32;
+/// Upper bound on a decompressed file (a gzip bomb guard): far above any face model, far below
+/// the memory of a small machine.
+const MAX_DECODED: u64 = 1 << 28;
 
 /// True for the gzip magic bytes `1f 8b`.
 pub fn is_gzip(bytes: &[u8]) -> bool {
@@ -27,9 +28,15 @@ pub fn decode(bytes: &[u8]) -> Result<(String, Option<usize>), String> {
     let raw: &[u8] = if is_gzip(bytes) {
         let mut out = Vec::new();
         flate2::read::MultiGzDecoder::new(bytes)
-            .take(MAX_DECODED)
+            .take(MAX_DECODED + 1)
             .read_to_end(&mut out)
             .map_err(|e| format!("not a valid gzip file: {e}"))?;
+        if out.len() as u64 > MAX_DECODED {
+            return Err(format!(
+                "it decompresses to more than {} MiB, the most fdt-build reads (a gzip bomb?)",
+                MAX_DECODED >> 20
+            ));
+        }
         owned = out;
         &owned
     } else {
