@@ -5,6 +5,7 @@
 #
 # Needs cargo-fuzz (`cargo install cargo-fuzz`) and a C++ compiler. On a stable toolchain the
 # targets run without a sanitizer (`--sanitizer none`); panics and aborts are still caught.
+# FUZZ_TARGET_DIR, when set, is the cargo target directory of the fuzz build.
 # A crash leaves its input in fuzz/artifacts/TARGET/; minimise it with
 # `cargo fuzz tmin TARGET --sanitizer none fuzz/artifacts/TARGET/crash-…` and add it to
 # tests/bad-inputs/ as a regression case (see docs/robustness.md).
@@ -40,7 +41,7 @@ for t in "${targets[@]}"; do
         cp -f "$f" "fuzz/corpus/$t/seed-$(echo "$f" | tr '/' '_')"
     done)
     echo "== $t: ${seconds}s"
-    if ! cargo fuzz run "$t" --sanitizer none -- \
+    if ! cargo fuzz run "$t" --sanitizer none ${FUZZ_TARGET_DIR:+--target-dir "$FUZZ_TARGET_DIR"} -- \
         -max_total_time="$seconds" -rss_limit_mb=4096 -max_len=1048576 -print_final_stats=1; then
         echo "!! $t found a crash: see fuzz/artifacts/$t/"
         status=1

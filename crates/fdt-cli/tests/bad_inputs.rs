@@ -74,13 +74,8 @@ const UNLOCATED: &[&str] = &[
     "gen-output-folder-missing",
     "gen-semantics-is-directory",
     "gen-vrml-gzip-bomb",
-    "glb-bad-version",
-    "glb-chunk-length-huge",
-    "glb-header-only",
-    "glb-truncated",
     "gltf-buffer-missing",
     "inspect-unknown-format",
-    "json-truncated",
     "sem-binary-garbage",
     "sem-fp-list-missing",
     "sem-latin1",
@@ -385,7 +380,7 @@ fn every_bad_input_fails_cleanly() {
             code.unwrap_or(-1),
             normalise(&stderr, case)
         );
-        insta::with_settings!({ prepend_module_to_snapshot => true, description => case.args.join(" ") }, {
+        insta::with_settings!({ prepend_module_to_snapshot => true, description => normalise(&case.args.join(" "), case) }, {
             insta::assert_snapshot!(case.name.clone(), snapshot);
         });
     }

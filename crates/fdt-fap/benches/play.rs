@@ -84,6 +84,56 @@ fn frame(i: u64) -> FapFrame {
     f
 }
 
+/// The decode rule on every vertex for every FAP, from dense velocities.
+fn dense_eval(
+    tables: &FaceDefTables,
+    dense: &[Vec<Vec<[f32; 3]>>],
+    faps: &fdt_table::FapValues,
+    out: &mut [[f64; 3]],
+) {
+    out.fill([0.0; 3]);
+    for (t, vel) in tables.tables.iter().zip(dense) {
+        let Some(f) = faps.amplitude(t.fap_id, 1) else {
+            continue;
+        };
+        let k = interval_of(&BORDERS, f);
+        // Whole intervals between 0 and the interval of f, then the part inside it.
+        let (anchor, passed): (usize, Vec<(usize, f64)>) = if k >= ZERO {
+            (
+                k,
+                (ZERO..k)
+                    .map(|j| (j, f64::from(BORDERS[j + 1] - BORDERS[j])))
+                    .collect(),
+            )
+        } else {
+            (
+                k + 1,
+                (k + 1..ZERO)
+                    .map(|j| (j, f64::from(BORDERS[j] - BORDERS[j + 1])))
+                    .collect(),
+            )
+        };
+        let tk = f - f64::from(BORDERS[anchor]);
+        for (v, o) in out.iter_mut().enumerate() {
+            let d = vel[k][v];
+            let mut acc = [
+                tk * f64::from(d[0]),
+                tk * f64::from(d[1]),
+                tk * f64::from(d[2]),
+            ];
+            for &(j, w) in &passed {
+                let dj = vel[j][v];
+                for c in 0..3 {
+                    acc[c] += w * f64::from(dj[c]);
+                }
+            }
+            for c in 0..3 {
+                o[c] += acc[c];
+            }
+        }
+    }
+}
+
 fn bench(c: &mut Criterion) {
     for vertices in [5_000u32, 50_000, 500_000] {
         let tables = tables(vertices);
@@ -91,6 +141,18 @@ fn bench(c: &mut Criterion) {
         let dense = dense(&tables, vertices as usize);
         let frames: Vec<FapFrame> = (0..16).map(frame).collect();
         let mut out = vec![[0.0f64; 3]; vertices as usize];
+        // The baseline must compute the same deformation as the evaluator.
+        {
+            let faps = Decoder::new().to_fap_values(&frames[0]);
+            let sparse = ev.mesh_offsets("skin", vertices as usize, &faps);
+            dense_eval(&tables, &dense, &faps, &mut out);
+            let worst = sparse
+                .iter()
+                .zip(&out)
+                .flat_map(|(a, b)| (0..3).map(move |c| (a[c] - b[c]).abs()))
+                .fold(0.0f64, f64::max);
+            assert!(worst < 1e-6, "dense and sparse differ by {worst}");
+        }
         let mut g = c.benchmark_group(format!("play_{}k", vertices / 1000));
         g.sample_size(10);
         g.throughput(Throughput::Elements(1));
@@ -109,47 +171,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| {
                 let faps = dec.to_fap_values(&frames[i % frames.len()]);
                 i += 1;
-                out.fill([0.0; 3]);
-                for (t, vel) in tables.tables.iter().zip(&dense) {
-                    let Some(f) = faps.amplitude(t.fap_id, 1) else {
-                        continue;
-                    };
-                    let k = interval_of(&BORDERS, f);
-                    // Whole intervals between 0 and the interval of f, then the part inside it.
-                    let (anchor, passed): (usize, Vec<(usize, f64)>) = if k >= ZERO {
-                        (
-                            k,
-                            (ZERO..k)
-                                .map(|j| (j, f64::from(BORDERS[j + 1] - BORDERS[j])))
-                                .collect(),
-                        )
-                    } else {
-                        (
-                            k + 1,
-                            (k + 1..ZERO)
-                                .map(|j| (j, f64::from(BORDERS[j] - BORDERS[j + 1])))
-                                .collect(),
-                        )
-                    };
-                    let tk = f - f64::from(BORDERS[anchor]);
-                    for (v, o) in out.iter_mut().enumerate() {
-                        let d = vel[k][v];
-                        let mut acc = [
-                            tk * f64::from(d[0]),
-                            tk * f64::from(d[1]),
-                            tk * f64::from(d[2]),
-                        ];
-                        for &(j, w) in &passed {
-                            let dj = vel[j][v];
-                            for c in 0..3 {
-                                acc[c] += w * f64::from(dj[c]);
-                            }
-                        }
-                        for c in 0..3 {
-                            o[c] += acc[c];
-                        }
-                    }
-                }
+                dense_eval(&tables, &dense, &faps, &mut out);
                 black_box(&out);
             })
         });

@@ -708,6 +708,12 @@ impl Writer {
         entries.sort_by_key(|e| e.0);
         entries.dedup_by_key(|e| e.0);
         let count = v.positions.len();
+        // An interval that moves no written vertex still needs its target (one per interval). An
+        // accessor with neither a buffer view nor a sparse part is valid glTF, but several
+        // readers (the `gltf` crate among them) refuse it; one explicit zero keeps them happy.
+        if entries.is_empty() && count > 0 {
+            entries.push((0, [0.0; 3]));
+        }
         // Bounds over every element, the implicit zeros included.
         let mut all: Vec<[f32; 3]> = entries.iter().map(|e| e.1).collect();
         if entries.len() < count {

@@ -556,6 +556,24 @@ impl Build<'_> {
             .map(str::to_string)
             .unwrap_or_else(|| format!("mesh {}", mesh.index()));
         let data = self.data;
+        // gltf's position reader assumes VEC3 of f32 (it only debug-asserts the size).
+        if let Some(a) = p.get(&gltf::Semantic::Positions)
+            && (a.dimensions() != gltf::accessor::Dimensions::Vec3
+                || a.data_type() != gltf::accessor::DataType::F32)
+        {
+            self.diags.push(
+                Diagnostic::error(format!(
+                    "`{label}` primitive {}: POSITION is {:?} of {:?}, not VEC3 of FLOAT",
+                    p.index(),
+                    a.dimensions(),
+                    a.data_type()
+                ))
+                .with_code("gltf::bad-accessor")
+                .with_label(self.file, find_key(self.json, "POSITION"), "POSITION")
+                .with_help("POSITION must be an accessor of type VEC3, componentType 5126 (FLOAT)"),
+            );
+            return None;
+        }
         let reader = p.reader(|b| data.get(b.index()).copied());
         let Some(pos) = reader.read_positions() else {
             self.warn(
