@@ -42,7 +42,10 @@ fn builds_every_format_of_the_small_head() {
             "{ext}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        assert!(std::fs::metadata(&out).unwrap().len() > 100, "{ext} output is empty");
+        assert!(
+            std::fs::metadata(&out).unwrap().len() > 100,
+            "{ext} output is empty"
+        );
     }
     // Nothing but the outputs is left in the folder (no temporary files).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 4);
@@ -115,11 +118,21 @@ fn usage_errors_are_exit_2() {
     let o = bin().arg(&m).arg(&s).output().unwrap();
     assert_eq!(o.status.code(), Some(2));
     // An extension that names no format.
-    let o = bin().arg(&m).arg(&s).args(["-o", "out.txt"]).output().unwrap();
+    let o = bin()
+        .arg(&m)
+        .arg(&s)
+        .args(["-o", "out.txt"])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--format"));
     // A binary format to stdout.
-    let o = bin().arg(&m).arg(&s).args(["-o", "-", "--format", "fdt"]).output().unwrap();
+    let o = bin()
+        .arg(&m)
+        .arg(&s)
+        .args(["-o", "-", "--format", "fdt"])
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
 
@@ -182,9 +195,9 @@ fn check_of_broken_semantics_reports_every_error_as_json() {
     let diags = v["diagnostics"].as_array().unwrap();
     assert!(!diags.is_empty());
     assert!(
-        diags
-            .iter()
-            .all(|d| d["location"].as_str().is_some_and(|l| l.contains("bad.toml:"))),
+        diags.iter().all(|d| d["location"]
+            .as_str()
+            .is_some_and(|l| l.contains("bad.toml:"))),
         "{diags:?}"
     );
 }
@@ -205,6 +218,10 @@ fn inspect_reads_what_build_wrote() {
         let text = String::from_utf8_lossy(&o.stdout);
         assert!(text.contains("small-head"), "{ext}: {text}");
     }
-    let o = bin().arg("inspect").arg(dir.path().join("nope.fdt")).output().unwrap();
+    let o = bin()
+        .arg("inspect")
+        .arg(dir.path().join("nope.fdt"))
+        .output()
+        .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }

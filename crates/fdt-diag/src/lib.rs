@@ -146,7 +146,12 @@ impl Diagnostic {
         self
     }
     /// Adds a label; the first one added is the primary label.
-    pub fn with_label(mut self, file: FileId, span: Span, message: impl Into<String>) -> Diagnostic {
+    pub fn with_label(
+        mut self,
+        file: FileId,
+        span: Span,
+        message: impl Into<String>,
+    ) -> Diagnostic {
         self.labels.push(Label {
             file,
             span,

@@ -597,6 +597,27 @@ impl Build<'_> {
             );
             return None;
         }
+        // gltf's index reader hits `unreachable!` for a component type other than u8/u16/u32.
+        if let Some(a) = p.indices()
+            && !matches!(
+                a.data_type(),
+                gltf::accessor::DataType::U8
+                    | gltf::accessor::DataType::U16
+                    | gltf::accessor::DataType::U32
+            )
+        {
+            self.diags.push(
+                Diagnostic::error(format!(
+                    "`{label}` primitive {}: the indices are {:?}, not unsigned integers",
+                    p.index(),
+                    a.data_type()
+                ))
+                .with_code("gltf::bad-accessor")
+                .with_label(self.file, find_key(self.json, "indices"), "indices")
+                .with_help("indices must use componentType 5121, 5123 or 5125"),
+            );
+            return None;
+        }
         let indices: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None => (0..n as u32).collect(),

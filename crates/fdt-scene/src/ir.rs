@@ -286,15 +286,30 @@ impl Scene {
     }
 
     /// Every mesh at or below `node`, in depth-first order, each once.
+    ///
+    /// A `USE` node stands for the node it uses, so its subtree counts too. Each node is visited
+    /// once, which keeps a file that USEs a group many times over (an exponential fan-out) linear.
     pub fn meshes_under(&self, node: NodeId) -> Vec<MeshId> {
         let mut out = Vec::new();
+        let mut seen_mesh = vec![false; self.meshes.len()];
+        let mut seen_node = vec![false; self.nodes.len()];
         let mut stack = vec![node];
         while let Some(n) = stack.pop() {
+            let Some(flag) = seen_node.get_mut(n.0 as usize) else {
+                continue;
+            };
+            if std::mem::replace(flag, true) {
+                continue;
+            }
             let nd = self.node(n);
             if let NodeKind::Shape { mesh: Some(m), .. } = nd.kind
-                && !out.contains(&m)
+                && let Some(seen) = seen_mesh.get_mut(m.0 as usize)
+                && !std::mem::replace(seen, true)
             {
                 out.push(m);
+            }
+            if let Some(orig) = nd.use_of {
+                stack.push(orig);
             }
             stack.extend(nd.children.iter().rev().copied());
         }
