@@ -310,13 +310,34 @@ fn rotations_fold_no_triangle_at_the_ends_of_their_ranges() {
 fn small_head_lids_turn_and_a_jaw_axis_above_the_chin_is_refused() {
     let m = load("tests/heads/small-head.wrl", "tests/heads/small-head.toml");
     let c = compile(&m, &only(&[3, 19, 20, 21, 22, 23, 25, 29, 48]));
-    for fap in [19u8, 20, 21, 22, 23, 25, 29, 48] {
+    // The small head's jaw corners 2.13/2.14 are points behind its flat front, so the jaw turns.
+    for fap in [3u8, 19, 20, 21, 22, 23, 25, 29, 48] {
         let cov = c.coverage.iter().find(|x| x.fap == fap).unwrap();
         assert!(cov.implemented, "FAP {fap}: {}", cov.reason);
     }
-    // The small head's jaw corners 2.13/2.14 sit on its flat front, straight above the chin:
-    // no turn about them moves 2.1 down, and the coverage says why.
-    let cov = c.coverage.iter().find(|x| x.fap == 3).unwrap();
+    // The same head with 2.13/2.14 on its flat front, straight above the chin: no turn about
+    // them moves 2.1 down, and the coverage says why.
+    let text = std::fs::read_to_string(repo().join("tests/heads/small-head.toml")).unwrap();
+    let flat: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("\"2.13\"") {
+                "\"2.13\" = { object = \"Skin\", vertex = 237 }".to_string()
+            } else if l.starts_with("\"2.14\"") {
+                "\"2.14\" = { object = \"Skin\", vertex = 227 }".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    let path =
+        std::env::temp_dir().join(format!("small-head-flat-jaw-{}.toml", std::process::id()));
+    std::fs::write(&path, flat).unwrap();
+    let flat_model = load("tests/heads/small-head.wrl", path.to_str().unwrap());
+    let _ = std::fs::remove_file(&path);
+    let flat_c = compile(&flat_model, &only(&[3]));
+    let cov = flat_c.coverage.iter().find(|x| x.fap == 3).unwrap();
     assert!(!cov.implemented);
     assert!(
         cov.reason.contains("2.13") && cov.reason.contains("below it"),
