@@ -292,7 +292,14 @@ fn inspect(a: &InspectArgs) -> i32 {
             0
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            // A file with errors comes back as rendered diagnostics, which carry their own
+            // `error[code]:` heading; anything else is one line that needs it.
+            let msg = e.to_string();
+            if msg.starts_with("error") {
+                eprintln!("{}", msg.trim_end());
+            } else {
+                eprintln!("error: {msg}");
+            }
             e.exit_code()
         }
     }
