@@ -10,6 +10,7 @@ mod generate;
 mod play;
 mod progress;
 mod render_cmd;
+mod report_cmd;
 
 /// Compile MPEG-4 FaceDefTables for a face mesh.
 ///
@@ -39,6 +40,10 @@ enum Command {
     Play(play::PlayArgs),
     /// Draw the neutral face, the six expressions and the 14 visemes as PNG, with a montage.
     Render(render_cmd::RenderArgs),
+    /// Measure a model's tables against the bar: a self-contained HTML page or JSON, with gating.
+    Report(report_cmd::ReportArgs),
+    /// Which FAPs move one vertex, with what weight and why.
+    Explain(report_cmd::ExplainArgs),
     /// Build many models (a manifest, or MODEL SEMANTICS pairs) in parallel and incrementally.
     Batch(progress::BatchArgs),
     /// Generate shell completions or man pages.
@@ -72,6 +77,12 @@ struct BuildArgs {
     /// Write a make/ninja depfile listing every input the build read.
     #[arg(long, value_name = "FILE")]
     depfile: Option<PathBuf>,
+    /// Also write the region coverage and validation report (.html, or .json); a failed
+    /// check makes the build exit 1 (after writing its outputs).
+    #[arg(long, value_name = "FILE")]
+    report: Option<PathBuf>,
+    #[command(flatten)]
+    gate: report_cmd::GateArgs,
 }
 
 #[derive(Args, Debug)]
@@ -102,6 +113,8 @@ fn main() -> ExitCode {
         Some(Command::Play(a)) => play::run(&a),
         Some(Command::Render(a)) => render_cmd::run(&a),
         Some(Command::Batch(a)) => progress::run(&a),
+        Some(Command::Report(a)) => report_cmd::run(&a),
+        Some(Command::Explain(a)) => report_cmd::explain(&a),
         Some(Command::Generate(a)) => generate::run(&a, <Cli as clap::CommandFactory>::command()),
         None => build(&cli.build),
     };
@@ -170,6 +183,13 @@ fn build(a: &BuildArgs) -> i32 {
             format.name()
         ));
     }
+    let gate_and_format = match &a.report {
+        Some(path) => match (a.gate.gate(), report_cmd::format_of(path, None)) {
+            (Ok(g), Ok(f)) => Some((path, g, f)),
+            (Err(e), _) | (_, Err(e)) => return usage_error(&e),
+        },
+        None => None,
+    };
     let mut session = Session::new();
     let model = match fdt_build::load_model(&mut session, model, semantics) {
         Ok(m) => m,
@@ -221,6 +241,13 @@ fn build(a: &BuildArgs) -> i32 {
             compiled.tables.tables.len(),
             compiled.coverage.len(),
         );
+    }
+    if let Some((path, gate, format)) = gate_and_format {
+        return match report_cmd::write_report(&model, &compiled, &gate, path, format, a.quiet) {
+            Ok(false) => 0,
+            Ok(true) => 1,
+            Err(f) => report_failure(&session, &f, a.quiet),
+        };
     }
     0
 }

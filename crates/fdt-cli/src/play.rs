@@ -93,15 +93,16 @@ fn print_diagnostics(session: &Session, quiet: bool) {
 
 /// Reads and checks a FAP stream, registering it in the session's source map.
 pub fn load_stream(session: &mut Session, path: &Path) -> Result<fdt_fap::FapStream, Failure> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| Failure::Io(format!("cannot read {}: {e}", path.display())))?;
-    let file = session.sources.add(path.display().to_string(), text);
-    match fdt_fap::read(session.sources.text(file), file) {
+    match fdt_fap::load(path, &mut session.sources) {
         Ok((s, w)) => {
             session.diagnostics.extend(w);
             Ok(s)
         }
-        Err(e) => {
+        Err(fdt_fap::LoadError::Io { path, message }) => Err(Failure::Io(format!(
+            "cannot read {}: {message}",
+            path.display()
+        ))),
+        Err(fdt_fap::LoadError::Invalid(e)) => {
             session.diagnostics.extend(e);
             Err(Failure::Invalid)
         }
@@ -293,20 +294,8 @@ fn glb_to_gltf(glb: &[u8]) -> Result<String, Failure> {
 }
 
 fn base64(data: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::with_capacity(data.len().div_ceil(3) * 4);
-    for c in data.chunks(3) {
-        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
-        let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-        for (i, shift) in [18, 12, 6, 0].into_iter().enumerate() {
-            if i <= c.len() {
-                s.push(A[((n >> shift) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
+    use base64::Engine as _;
+    base64::engine::general_purpose::STANDARD.encode(data)
 }
 
 /// Appends buffer views and accessors for animation data to a glTF document.

@@ -10,10 +10,6 @@
 //! - `stream.fap`: `fdt-build play MODEL SEMANTICS --fap stream.fap -o OUT.glb`;
 //! - otherwise a build: `fdt-build model.* semantics.toml -o OUT.fdt`.
 //!
-//! `tests/bad-inputs/known-bugs/` holds inputs that are accepted today but must not be; they run
-//! in the ignored test `known_bugs_fail_cleanly` (`cargo test -p fdt-cli --test bad_inputs --
-//! --ignored`) until the bug is fixed, when the case moves up into the corpus.
-//!
 //! A missing model or semantics file is the small test head's (`tests/heads/`), so that a
 //! semantics case needs only its `semantics.toml` and a model case that fails before the
 //! semantics are read needs only its model. The child runs in the case's folder with relative
@@ -62,8 +58,8 @@ struct Case {
 /// Cases whose input has no line and column to point at: binary data, missing or unreadable
 /// files, limits on the whole file.
 const UNLOCATED: &[&str] = &[
-    "fap-binary-garbage",
     "fdt-bad-crc",
+    "fdt-count-huge",
     "fdt-empty",
     "fdt-future-version",
     "fdt-garbage",
@@ -76,10 +72,7 @@ const UNLOCATED: &[&str] = &[
     "gen-vrml-gzip-bomb",
     "gltf-buffer-missing",
     "inspect-unknown-format",
-    "sem-binary-garbage",
     "sem-fp-list-missing",
-    "sem-latin1",
-    "sem-utf16",
     "vrml-gz-corrupt",
     "vrml-gz-truncated",
     "vrml-inline-missing",
@@ -334,7 +327,7 @@ fn every_bad_input_fails_cleanly() {
     let mut dirs: Vec<PathBuf> = std::fs::read_dir(corpus())
         .unwrap()
         .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir() && !p.ends_with("known-bugs"))
+        .filter(|p| p.is_dir())
         .collect();
     dirs.sort();
     let mut cases = Vec::new();
@@ -390,35 +383,6 @@ fn every_bad_input_fails_cleanly() {
         failures.len(),
         cases.len(),
         failures.join("\n\n")
-    );
-}
-
-#[test]
-#[ignore = "known bugs: the inputs in tests/bad-inputs/known-bugs/ are accepted (exit 0)"]
-fn known_bugs_fail_cleanly() {
-    let out_root = tempfile::tempdir().unwrap();
-    let mut dirs: Vec<PathBuf> = std::fs::read_dir(corpus().join("known-bugs"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    dirs.sort();
-    let mut failures = Vec::new();
-    for d in &dirs {
-        let out = out_root
-            .path()
-            .join(d.file_name().unwrap())
-            .canonicalize_or_create();
-        let case = committed_case(d, &out);
-        let o = run(&case);
-        if !matches!(o.status.code(), Some(1) | Some(2)) {
-            failures.push(format!("{}: exit {:?}", case.name, o.status.code()));
-        }
-    }
-    assert!(
-        failures.is_empty(),
-        "known bugs still there:\n{}",
-        failures.join("\n")
     );
 }
 

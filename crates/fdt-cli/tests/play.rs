@@ -145,11 +145,13 @@ fn xface_streams_play_on_the_reference_head_without_nan() {
     }
 }
 
-// The zero-flip bar of the play issue. Known defect (the modelers issue is open): the lip-corner
-// tables fold a few skin triangles (reference head: `joy` frame 3, FAP 12/13 at 30). Run with
+// The zero-flip bar of the play issue. Known defect (the modelers issue is open): no FAP folds a
+// triangle on its own in any frame any more (the fold guard), but some frames still fold one or
+// more skin triangles where several lip or brow FAPs add their depths (both heads: `joy`
+// frame 24, 11 triangles on the reference head, 1 on the small head). Run with
 // `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs that do it.
 #[test]
-#[ignore = "known defect: lip tables fold skin triangles in some frames (modelers issue open)"]
+#[ignore = "known defect: combined lip/brow FAPs fold skin triangles in some frames (modelers issue open)"]
 fn xface_streams_play_on_the_small_head_without_flips() {
     for s in STREAMS {
         check_frames(small(), s, true);
@@ -157,7 +159,7 @@ fn xface_streams_play_on_the_small_head_without_flips() {
 }
 
 #[test]
-#[ignore = "known defect: lip tables fold skin triangles in some frames (modelers issue open)"]
+#[ignore = "known defect: combined lip/brow FAPs fold skin triangles in some frames (modelers issue open)"]
 fn xface_streams_play_on_the_reference_head_without_flips() {
     for s in STREAMS {
         check_frames(reference(), s, true);
@@ -348,28 +350,6 @@ fn check_glb_matches_evaluator(m: &Model, name: &str, glb: &Path, step: usize) {
     );
 }
 
-/// Runs the Khronos validator; `None` when it is not installed (fails under CI=true).
-fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
-    let dir = repo().join("tests/gltf-validate");
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    let installed = dir.join("node_modules/gltf-validator").is_dir();
-    let node = std::process::Command::new("node").arg("--version").output();
-    if !installed || node.is_err() {
-        let msg = "SKIPPED: the glTF validator needs node and `npm install` in tests/gltf-validate";
-        assert!(!ci, "{msg} (CI=true)");
-        eprintln!("{msg}");
-        return None;
-    }
-    let out = std::process::Command::new("node")
-        .arg(dir.join("validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    Some((out.status.success(), text))
-}
-
 fn check_model_glbs(m: &Model, step: usize) {
     let tmp = tempfile::tempdir().unwrap();
     let mut files = Vec::new();
@@ -378,14 +358,8 @@ fn check_model_glbs(m: &Model, step: usize) {
         check_glb_matches_evaluator(m, s, &glb, step);
         files.push(glb);
     }
-    if let Some((ok, report)) = validate(&files) {
-        eprintln!("{report}");
-        assert!(ok, "the validator found errors:\n{report}");
-        assert_eq!(
-            report.matches(": 0 error(s)").count(),
-            files.len(),
-            "{report}"
-        );
+    if let Some(report) = fdt_testkit::validators::gltf_validator(&files, "the glTF validator") {
+        report.assert_valid(&files);
     }
 }
 

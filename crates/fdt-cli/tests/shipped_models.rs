@@ -3,8 +3,9 @@
 //! passes the Khronos validator with zero errors.
 
 use fdt_build::{CompileOptions, Format, Session};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use fdt_testkit::tool::{self, TOVRMLX3D};
+use fdt_testkit::validators;
+use std::path::PathBuf;
 
 const MODELS: &[(&str, &str)] = &[
     (
@@ -18,36 +19,20 @@ const MODELS: &[(&str, &str)] = &[
 ];
 
 fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    fdt_testkit::repo_root()
 }
 
-fn ci() -> bool {
-    std::env::var("CI").is_ok_and(|v| v == "true")
-}
-
-/// True when `program` runs; otherwise prints a visible skip (and fails under `CI=true`).
-fn available(program: &str, probe: &[&str], what: &str) -> bool {
-    if Command::new(program).args(probe).output().is_ok() {
-        return true;
-    }
-    let msg = format!("SKIPPED: {what} ({program} not installed)");
-    assert!(!ci(), "{msg} (CI=true)");
-    eprintln!("{msg}");
-    false
+/// The file stem of a model path, so a failing validator report names the model.
+fn compiled_name(mesh: &str) -> &str {
+    let file = mesh.rsplit('/').next().unwrap_or(mesh);
+    file.split('.').next().unwrap_or(file)
 }
 
 #[test]
 fn shipped_models_round_trip_and_pass_the_validators() {
     let dir = tempfile::tempdir().unwrap();
-    let tovrml = available("tovrmlx3d", &["--version"], "VRML97 check");
-    let validator_dir = repo().join("tests/gltf-validate");
-    let gltf_ok = available("node", &["--version"], "glTF validation")
-        && (validator_dir.join("node_modules/gltf-validator").is_dir() || {
-            let msg = "SKIPPED: glTF validation (run `npm install` in tests/gltf-validate)";
-            assert!(!ci(), "{msg} (CI=true)");
-            eprintln!("{msg}");
-            false
-        });
+    let tovrml = tool::require(&TOVRMLX3D, "VRML97 check");
+    let mut glbs = Vec::new();
     for (mesh, sem) in MODELS {
         let mut session = Session::new();
         let model = fdt_build::load_model(&mut session, &repo().join(mesh), &repo().join(sem))
@@ -84,34 +69,16 @@ fn shipped_models_round_trip_and_pass_the_validators() {
             if f == Format::Vrml97 && tovrml {
                 let path = dir.path().join("out.wrl");
                 std::fs::write(&path, &text).unwrap();
-                let o = Command::new("tovrmlx3d")
-                    .arg(&path)
-                    .arg("--encoding=classic")
-                    .output()
-                    .unwrap();
-                assert!(
-                    o.stderr.is_empty(),
-                    "{mesh}: tovrmlx3d complains:\n{}",
-                    String::from_utf8_lossy(&o.stderr)
-                );
+                validators::tovrmlx3d(&path).assert_silent(&format!("{mesh} as VRML97"));
             }
         }
 
-        // glTF
-        if gltf_ok {
-            let path = dir.path().join("out.glb");
-            std::fs::write(&path, render(Format::Glb)).unwrap();
-            let o = Command::new("node")
-                .arg(validator_dir.join("validate.mjs"))
-                .arg(&path)
-                .output()
-                .unwrap();
-            let text = String::from_utf8_lossy(&o.stdout);
-            assert!(o.status.success(), "{mesh}: glTF validator:\n{text}");
-            assert!(
-                text.contains(": 0 error(s)"),
-                "{mesh}: glTF validator:\n{text}"
-            );
-        }
+        // glTF: validated together below (one node start).
+        let path = dir.path().join(format!("{}.glb", compiled_name(mesh)));
+        std::fs::write(&path, render(Format::Glb)).unwrap();
+        glbs.push(path);
+    }
+    if let Some(report) = validators::gltf_validator(&glbs, "glTF validation") {
+        report.assert_valid(&glbs);
     }
 }

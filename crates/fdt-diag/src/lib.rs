@@ -17,6 +17,10 @@
 //! Libraries only *collect* diagnostics (into a [`Diagnostics`] list); the binary decides how to
 //! print them and which exit code follows.
 //!
+//! Files are read as bytes and decoded with [`decode_utf8`]: a file in another encoding still
+//! gets a diagnostic at its first bad byte ([`NotUtf8::diagnostic`]) with a hint for the
+//! encoding it seems to have (UTF-16, Latin-1, or not text at all).
+//!
 //! ```
 //! use fdt_diag::{Diagnostic, SourceMap, Span};
 //! let mut map = SourceMap::new();
@@ -28,6 +32,10 @@
 //! assert!(text.contains("a.wrl:1:9"));
 //! assert_eq!(map.line_col(file, 8), (1, 9));
 //! ```
+
+mod text;
+
+pub use text::{Encoding, NotUtf8, decode_utf8};
 
 use codespan_reporting::diagnostic as cs;
 use codespan_reporting::files::SimpleFiles;

@@ -95,6 +95,17 @@ impl Reader<'_> {
     fn number(&mut self, t: Token<'_>, what: &str) -> Option<f64> {
         match t.text.parse::<f64>() {
             Ok(v) if v.is_finite() => Some(v),
+            // `1e999` parses, to infinity: say so rather than call it "not a number".
+            Ok(v) if v.is_infinite() && !t.text.to_ascii_lowercase().contains("inf") => {
+                self.error(
+                    "bad-number",
+                    t.span,
+                    "too large",
+                    format!("{what} `{}` is too large: it overflows to infinity", t.text),
+                    "FAP values are finite numbers in FAP units, usually below a few thousand",
+                );
+                None
+            }
             _ => {
                 self.error(
                     "bad-number",

@@ -31,7 +31,6 @@
 //! Texture images are not written (the IR keeps only their URLs); the texture coordinates are.
 
 use crate::model::{AddedPivot, OutputModel};
-use base64_engine::encode as base64;
 use fdt_scene::{Mesh, MeshId, NodeId, NodeKind, Scene, TransformFields};
 use fdt_table::{FaceDefMesh, FaceDefTables};
 use glam::{DQuat, DVec3};
@@ -1050,44 +1049,7 @@ fn expand(mesh: &Mesh) -> Expanded {
 }
 
 /// Standard base64 (RFC 4648, with padding) for the `data:` URI.
-mod base64_engine {
-    const ALPHABET: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
-    pub fn encode(data: &[u8]) -> String {
-        let mut out = String::with_capacity(data.len().div_ceil(3) * 4);
-        for chunk in data.chunks(3) {
-            let b = [
-                chunk[0],
-                chunk.get(1).copied().unwrap_or(0),
-                chunk.get(2).copied().unwrap_or(0),
-            ];
-            let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
-            for i in 0..4 {
-                if i <= chunk.len() {
-                    out.push(ALPHABET[((n >> (18 - 6 * i)) & 63) as usize] as char);
-                } else {
-                    out.push('=');
-                }
-            }
-        }
-        out
-    }
-
-    #[cfg(test)]
-    mod tests {
-        #[test]
-        fn rfc4648_vectors() {
-            for (i, o) in [
-                ("", ""),
-                ("f", "Zg=="),
-                ("fo", "Zm8="),
-                ("foo", "Zm9v"),
-                ("foob", "Zm9vYg=="),
-                ("fooba", "Zm9vYmE="),
-                ("foobar", "Zm9vYmFy"),
-            ] {
-                assert_eq!(super::encode(i.as_bytes()), o);
-            }
-        }
-    }
+fn base64(data: &[u8]) -> String {
+    use base64::Engine as _;
+    base64::engine::general_purpose::STANDARD.encode(data)
 }

@@ -6,7 +6,7 @@ use fdt_scene::{
     Appearance, AxisAngle, GroupKind, Material, MaterialId, Mesh, MeshId, Node, NodeId, NodeKind,
     Polygons, Scene, TransformFields,
 };
-use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField};
+use fdt_table::{FaceDefMesh, FaceDefTables, FapTable};
 use glam::{DMat4, DVec2, DVec3};
 use std::path::{Path, PathBuf};
 
@@ -194,18 +194,7 @@ fn synthetic_tables() -> FaceDefTables {
                 }],
                 transforms: vec![],
             },
-            FapTable {
-                fap_id: 23,
-                high_level_select: 1,
-                meshes: vec![],
-                transforms: vec![FaceDefTransform {
-                    target: "LeftEye".into(),
-                    field: TransformField::Rotation,
-                    rotation: [0.0, 1.0, 0.0, 1e-5],
-                    scale: [1.0; 3],
-                    translation: [0.0; 3],
-                }],
-            },
+            fdt_testkit::tables::rotation_table(23, "LeftEye"),
         ],
     }
 }
@@ -543,29 +532,6 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// Runs `node tests/gltf-validate/validate.mjs` on the files; `None` when the validator is
-/// not installed here (then the test says so, and fails under CI=true).
-fn validate(files: &[PathBuf]) -> Option<(bool, String)> {
-    let dir = repo().join("tests/gltf-validate");
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    let installed = dir.join("node_modules/gltf-validator").is_dir();
-    let node = std::process::Command::new("node").arg("--version").output();
-    if !installed || node.is_err() {
-        let msg = "SKIPPED: the glTF validator needs node and `npm install` in tests/gltf-validate";
-        assert!(!ci, "{msg} (CI=true)");
-        eprintln!("{msg}");
-        return None;
-    }
-    let out = std::process::Command::new("node")
-        .arg(dir.join("validate.mjs"))
-        .args(files)
-        .output()
-        .expect("node runs");
-    let text =
-        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
-    Some((out.status.success(), text))
-}
-
 #[test]
 fn khronos_validator_reports_zero_errors() {
     let tmp = tempfile::tempdir().unwrap();
@@ -600,13 +566,8 @@ fn khronos_validator_reports_zero_errors() {
         .unwrap();
         files.push(p);
     }
-    if let Some((ok, report)) = validate(&files) {
-        eprintln!("{report}");
-        assert!(ok, "the validator found errors:\n{report}");
-        for f in &files {
-            let name = f.file_name().unwrap().to_string_lossy();
-            assert!(report.contains(&format!("{name}: 0 error(s)")), "{report}");
-        }
+    if let Some(report) = fdt_testkit::validators::gltf_validator(&files, "the glTF validator") {
+        report.assert_valid(&files);
     }
 }
 

@@ -42,6 +42,7 @@
 //! assert_eq!(fmt_num(-0.0000001), "0");
 //! ```
 
+pub mod atomic;
 pub mod head;
 pub mod obj;
 pub mod pictures;

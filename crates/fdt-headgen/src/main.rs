@@ -3,6 +3,7 @@
 //! Usage: `fdt-headgen <mediapipe-face.obj> -o <reference-head.wrl>` (`-o -` or no `-o`:
 //! standard output). The output is the same bytes on every run.
 
+use std::path::Path;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
@@ -50,9 +51,7 @@ fn main() -> ExitCode {
         None | Some("-") => print!("{wrl}"),
         Some(path) => {
             // Write next to the target and rename, so a failed run leaves no partial file.
-            let tmp = format!("{path}.tmp");
-            if let Err(e) = std::fs::write(&tmp, &wrl).and_then(|_| std::fs::rename(&tmp, path)) {
-                let _ = std::fs::remove_file(&tmp);
+            if let Err(e) = fdt_headgen::atomic::write_atomic(Path::new(path), wrl.as_bytes()) {
                 eprintln!("error: cannot write {path}: {e}");
                 return ExitCode::from(2);
             }

@@ -11,6 +11,8 @@ use fdt_headgen::topology::{
 };
 use fdt_headgen::vrml_read::{VrmlScene, read_vrml};
 use fdt_scene::{MeshId, NodeKind};
+use fdt_testkit::tool::{self, TOVRMLX3D};
+use fdt_testkit::validators;
 use glam::{DVec2, DVec3};
 use std::path::{Path, PathBuf};
 
@@ -51,23 +53,13 @@ fn generator_output_is_byte_identical_to_the_committed_model() {
 /// `tovrmlx3d` (Debian package view3dscene) exits 0 even on errors, so any stderr output fails.
 #[test]
 fn tovrmlx3d_reads_the_heads_without_a_message() {
+    if !tool::require(&TOVRMLX3D, "the VRML97 check of the heads") {
+        return;
+    }
     for file in [HEAD, "tests/heads/small-head.wrl"] {
-        let out = match std::process::Command::new("tovrmlx3d")
-            .arg(repo(file))
-            .output()
-        {
-            Ok(o) => o,
-            Err(e) => {
-                eprintln!("skipped: tovrmlx3d is not installed ({e}); install view3dscene");
-                return;
-            }
-        };
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            out.status.success() && stderr.is_empty(),
-            "{file}: {stderr}"
-        );
-        assert!(String::from_utf8_lossy(&out.stdout).contains("DEF LeftPupil"));
+        let out = validators::tovrmlx3d(&repo(file));
+        out.assert_silent(file);
+        assert!(out.stdout_text().contains("DEF LeftPupil"), "{file}");
     }
 }
 

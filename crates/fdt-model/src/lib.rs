@@ -13,6 +13,11 @@
 //!   grown over mesh edges from the FP; membership is exact, so nothing outside moves.
 //! * **Weights** ([`weights`]) say how much of the FP's displacement each region vertex follows:
 //!   the paper's quadratic, an exponential falloff, the eyebrow rule, radial, constant.
+//! * **Fold guard** ([`fold`]): a group moving by weight × D keeps a triangle's orientation
+//!   exactly while `1 + D·∇w > 0`; slide and translate weights are projected until every skin
+//!   triangle's compression at the range ends is below [`fold::MAX_COMPRESSION`], and slide
+//!   vertices whose depth on the skin would still turn a triangle over follow the FP's depth
+//!   by their weight instead.
 //! * **Modelers**, one per kind: [`slide`] (the FP and its region stay on the skin, with interval
 //!   borders where the FP's path crosses facet edges), [`translate`], [`rotate`] (eyelids, jaw)
 //!   and [`object_transform`] (eyeballs, pupils, head), plus [`high_level`] (visemes and
@@ -38,6 +43,7 @@
 
 pub mod compile;
 pub mod context;
+pub mod fold;
 pub mod high_level;
 pub mod metrics;
 pub mod object_transform;

@@ -19,10 +19,11 @@
 
 use crate::compile::NotImplemented;
 use crate::context::Context;
+use crate::fold;
 use crate::weights::{self, WeightField};
 use fdt_scene::MeshId;
 use fdt_semantics::FpId;
-use fdt_semantics::fap_impl::{FapImpl, RegionSpec, Side, WeightFn};
+use fdt_semantics::fap_impl::{FapImpl, MoveKind, RegionSpec, Side, WeightFn};
 use glam::{DVec2, DVec3};
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
@@ -366,15 +367,6 @@ fn build_bounded(
         ));
     }
     let fp_face = ctx.frame.to_face(fp_world);
-    if !inside_polygon(&poly, fp_face.truncate()) {
-        return Err(NotImplemented::new(format!(
-            "feature point {fp} lies outside its region polygon {} on this model; override `faps.{fap}.region.bounds` or `margin`",
-            used.iter()
-                .map(|b| b.to_string())
-                .collect::<Vec<_>>()
-                .join("–")
-        )));
-    }
     let home = fp_vertex.0;
     let seam = match &spec.seam {
         Some(s) => match chain(ctx, home, &s.contour) {
@@ -386,6 +378,15 @@ fn build_bounded(
         },
         None => None,
     };
+    if !inside_polygon(&poly, fp_face.truncate()) {
+        return Err(NotImplemented::new(format!(
+            "feature point {fp} lies outside its region polygon {} on this model; override `faps.{fap}.region.bounds` or `margin`",
+            used.iter()
+                .map(|b| b.to_string())
+                .collect::<Vec<_>>()
+                .join("–")
+        )));
+    }
     let excluded: Vec<Chain> = spec
         .exclude
         .iter()
@@ -403,10 +404,7 @@ fn build_bounded(
         }
         let Some(g) = ctx.mesh(m) else { return false };
         let q = g.face[v as usize];
-        if !inside_polygon(&poly, q.truncate()) {
-            return false;
-        }
-        true
+        inside_polygon(&poly, q.truncate())
     };
 
     // Flood fill from the FP over its mesh, then into other meshes of the objects through
@@ -460,6 +458,15 @@ fn build_bounded(
             });
         }
     }
+    if matches!(entry.kind, MoveKind::Slide | MoveKind::Translate) {
+        let limited = limit_folds(ctx, entry, fp_vertex, &mut vertices);
+        if limited > 0 {
+            notes.push(format!(
+                "{limited} weights lowered or raised so that no triangle folds at the range ends (compression ≤ {})",
+                fold::MAX_COMPRESSION
+            ));
+        }
+    }
     Ok(Region {
         fap,
         fp,
@@ -472,6 +479,84 @@ fn build_bounded(
         vertices,
         notes,
     })
+}
+
+/// The displacement of an entry's group at weight 1 at both ends of its range (world): the
+/// frontal displacement, and for slides also the FP's displacement along its path on the skin
+/// (the group follows that one where the skin's own depth would fold it, see `slide`).
+fn end_displacements(ctx: &Context, entry: &FapImpl, fp_vertex: (MeshId, u32)) -> Vec<DVec3> {
+    let unit = ctx.unit(entry);
+    let dir = ctx.direction_world(entry) * unit;
+    let ends: Vec<f64> = entry
+        .range
+        .iter()
+        .filter(|f| **f != 0)
+        .map(|f| f64::from(*f))
+        .collect();
+    let mut ds: Vec<DVec3> = ends.iter().map(|f| dir * *f).collect();
+    if entry.kind == MoveKind::Slide
+        && entry.axis != fdt_semantics::fap_impl::Axis::Z
+        && let Some(g) = ctx.mesh(fp_vertex.0)
+    {
+        let [dx, dy, _] = entry.direction();
+        let d2 = glam::DVec2::new(dx, dy);
+        let start = g.face[fp_vertex.1 as usize];
+        let path = crate::slide::fp_path(g, start, d2, unit, entry.range, ctx.face_scale());
+        for f in ends {
+            let xy = d2 * (f * unit);
+            ds.push(ctx.frame.dir_to_world(xy.extend(path.z(f) - start.z)));
+        }
+    }
+    ds
+}
+
+/// Applies the fold guard ([`fold::limit_weights`]) to a region's weights, mesh by mesh, for the
+/// displacement at both ends of the entry's range. Returns how many weights changed; members
+/// whose weight falls to 0 leave the region.
+fn limit_folds(
+    ctx: &Context,
+    entry: &FapImpl,
+    fp_vertex: (MeshId, u32),
+    vertices: &mut Vec<RegionVertex>,
+) -> usize {
+    let mut ds = end_displacements(ctx, entry, fp_vertex);
+    if !ds.iter().any(|d| d.is_finite() && *d != DVec3::ZERO) {
+        return 0;
+    }
+    ds.retain(|d| d.is_finite());
+    let meshes: BTreeSet<MeshId> = vertices.iter().map(|v| v.mesh).collect();
+    let mut changed = 0;
+    for m in meshes {
+        let Some(g) = ctx.mesh(m) else { continue };
+        let mut w = vec![0.0; g.world.len()];
+        let mut free = vec![false; g.world.len()];
+        for v in vertices.iter().filter(|v| v.mesh == m) {
+            if let Some(x) = w.get_mut(v.vertex as usize) {
+                *x = v.weight;
+                free[v.vertex as usize] = (m, v.vertex) != fp_vertex;
+            }
+        }
+        let skip = crate::metrics::face_openings(ctx, m);
+        let before = w.clone();
+        fold::limit_weights(
+            &g.world,
+            &g.triangles,
+            &mut w,
+            &free,
+            &ds,
+            &skip,
+            fold::MAX_COMPRESSION,
+        );
+        for v in vertices.iter_mut().filter(|v| v.mesh == m) {
+            let i = v.vertex as usize;
+            if w[i] != before[i] {
+                changed += 1;
+                v.weight = w[i];
+            }
+        }
+    }
+    vertices.retain(|v| v.weight > 0.0);
+    changed
 }
 
 #[cfg(test)]

@@ -10,10 +10,15 @@
 //!
 //! Every other region vertex moves by its weight times the FP's frontal displacement and is put
 //! on the surface the same way, at every border; intervals where a vertex's true position strays
-//! from the table's line by more than the tolerance are split, a few rounds at most.
+//! from the table's line by more than the tolerance are split, a few rounds at most. Where the
+//! surface depths would turn a triangle over at some border, the vertices of that triangle blend
+//! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
+//! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
+//! skin, and leaves it only where the projected blend still turns a triangle.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
+use crate::fold;
 use crate::provenance::{FapProvenance, VertexWhy, Why};
 use crate::region::{self, RegionVertex};
 use crate::surface::Surface;
@@ -298,6 +303,24 @@ pub fn choose_borders(path: &Path, range: [i32; 2], tol: f64, unit: f64, floor: 
 struct Track {
     z: Vec<f64>,
     tri: Vec<Option<u32>>,
+    /// Where frontal localisation found no facet (the vertex's surface faces sideways, or the
+    /// path would climb too steep a facet): the face-frame displacement to the nearest point
+    /// of the neutral surface, so the vertex still stays on the skin.
+    off: Vec<Option<DVec3>>,
+}
+
+/// Puts the border samples that frontal localisation could not place on the nearest point of
+/// the neutral surface (within the vertex's frontal displacement).
+fn project_unplaced(g: &MeshGeom, q: DVec3, moves: &[DVec2], jump: f64, t: &mut Track) {
+    for (k, xy) in moves.iter().enumerate() {
+        if *xy == DVec2::ZERO || t.tri.get(k).is_none_or(|x| x.is_some()) {
+            continue;
+        }
+        let target = q + xy.extend(t.z[k] - q.z);
+        if let Some((_, c)) = g.surface().closest_within(target, xy.length() + jump) {
+            t.off[k] = Some(c - q);
+        }
+    }
 }
 
 /// Localises a vertex (face `q`, weight `w`) at amplitude `f`, continuing from `(z, tri)`.
@@ -339,6 +362,15 @@ fn localise(
     }
 }
 
+/// The slides whose fold guard blends along the neutral surface (see
+/// [`fold::blend_on_surface`]) rather than off it, towards the FP's depth change by weight:
+/// the outer and middle brows, whose skin is one open sheet. Measured on the shipped models:
+/// for the inner brows (31, 32) the on-surface blend moves the brow onto the lid's fold where
+/// the anger expression then turns two triangles, and on the lips the nearest surface point
+/// lies on the other lip or the lip's underside, so visemes fold more; those keep the
+/// off-surface blend.
+pub const ON_SURFACE_BLEND: &[u8] = &[33, 34, 35, 36];
+
 /// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a
 /// lip, the side of the nose): frontal localisation there is ill-conditioned (z changes much
 /// faster than x, y), so points are never put on such facets, and such a vertex follows the
@@ -376,16 +408,23 @@ fn sample(
             let q = g.face[v.vertex as usize];
             let mut z = vec![q.z; borders.len()];
             let mut tri = vec![None; borders.len()];
+            let off = vec![None; borders.len()];
+            let moves: Vec<DVec2> = borders
+                .iter()
+                .map(|b| dir * (v.weight * f64::from(*b) * unit))
+                .collect();
             if let Some((fv, path)) = fp
                 && fv == v.vertex
             {
                 for (k, b) in borders.iter().enumerate() {
                     z[k] = path.z(f64::from(*b));
                 }
-                return Track { z, tri };
+                return Track { z, tri, off };
             }
             if vertex_normal(g, v.vertex).z.abs() < MIN_FACING {
-                return Track { z, tri };
+                let mut t = Track { z, tri, off };
+                project_unplaced(g, q, &moves, jump, &mut t);
+                return t;
             }
             let mut state = (q.z, None);
             for k in z0 + 1..borders.len() {
@@ -421,7 +460,9 @@ fn sample(
                 z[k] = state.0;
                 tri[k] = state.1;
             }
-            Track { z, tri }
+            let mut t = Track { z, tri, off };
+            project_unplaced(g, q, &moves, jump, &mut t);
+            t
         })
         .collect()
 }
@@ -532,30 +573,65 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     };
     let mut prov = FapProvenance::new(fap, Some(MoveKind::Slide), Some(reg.fp));
     prov.region = reg.describe();
+    let mut unfolded = 0;
     for (m, verts) in &by_mesh {
         let Some(g) = ctx.mesh(*m) else { continue };
         let fp = (*m == fm).then_some((fv, &path));
         let tracks = sample(g, verts, &borders, dir, unit, jump, fp);
         let mut ids = Vec::with_capacity(verts.len());
-        let mut paths = Vec::with_capacity(verts.len());
+        let mut fixed = Vec::with_capacity(verts.len());
+        let mut surface_paths = Vec::with_capacity(verts.len());
+        let mut safe_paths = Vec::with_capacity(verts.len());
         for (v, t) in verts.iter().zip(&tracks) {
             let q = g.face[v.vertex as usize];
-            let w = if fp.is_some_and(|(x, _)| x == v.vertex) {
-                1.0
-            } else {
-                v.weight
-            };
-            let disp: Vec<DVec3> = borders
-                .iter()
-                .zip(&t.z)
-                .map(|(b, z)| {
-                    let xy = dir * (w * f64::from(*b) * unit);
-                    frame.dir_to_world(DVec3::new(xy.x, xy.y, z - q.z))
-                })
-                .collect();
+            let is_fp = fp.is_some_and(|(x, _)| x == v.vertex);
+            let w = if is_fp { 1.0 } else { v.weight };
+            let xy = |b: i32| dir * (w * f64::from(b) * unit);
+            surface_paths.push(
+                borders
+                    .iter()
+                    .zip(&t.z)
+                    .zip(&t.off)
+                    .map(|((b, z), off)| off.unwrap_or_else(|| xy(*b).extend(z - q.z)))
+                    .collect::<Vec<DVec3>>(),
+            );
+            // The fold-free fallback: the vertex follows the FP's own depth change by its
+            // weight, a common displacement vector that the fold guard has cleared.
+            safe_paths.push(
+                borders
+                    .iter()
+                    .map(|b| xy(*b).extend(w * (path.z(f64::from(*b)) - start.z)))
+                    .collect::<Vec<DVec3>>(),
+            );
             ids.push(v.vertex);
-            paths.push(disp);
+            fixed.push(is_fp);
         }
+        let skip = crate::metrics::face_openings(ctx, *m);
+        let surf = g.surface();
+        let project = |r: usize, d: DVec3| -> DVec3 {
+            let Some(q) = ids.get(r).and_then(|v| g.face.get(*v as usize)) else {
+                return d;
+            };
+            surf.closest_within(*q + d, d.length() + jump)
+                .map_or(d, |(_, c)| c - *q)
+        };
+        let blended = fold::blend_on_surface(
+            &g.face,
+            &g.triangles,
+            &ids,
+            &fixed,
+            &mut surface_paths,
+            &safe_paths,
+            &skip,
+            ON_SURFACE_BLEND
+                .contains(&fap)
+                .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3),
+        );
+        unfolded += blended;
+        let paths: Vec<Vec<DVec3>> = surface_paths
+            .iter()
+            .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())
+            .collect();
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
             for &i in &t.indices {
                 let why = if *m == fm && i == fv {
@@ -578,6 +654,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     }
     prov.sort();
     let mut notes = reg.notes.clone();
+    if unfolded > 0 {
+        notes.push(format!(
+            "{unfolded} vertices follow the FP's depth by their weight rather than the surface, where the surface's depth would fold a triangle"
+        ));
+    }
     notes.push(format!(
         "{} borders: the FP path crosses {crossings} facet edges, merged to {merged} borders within {} of its displacement, {refined} added for the region's vertices",
         borders.len(),

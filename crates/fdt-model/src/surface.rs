@@ -181,6 +181,21 @@ impl Surface {
             })
     }
 
+    /// The nearest point of the surface to `p` and its triangle, when it is at most `max` away.
+    pub fn closest_within(&self, p: DVec3, max: f64) -> Option<(u32, DVec3)> {
+        let r = DVec3::splat(max + self.pad);
+        let mut best: Option<(f64, u32, DVec3)> = None;
+        for t in self.triangles_in_box(p - r, p + r) {
+            let [a, b, c] = self.corners(t);
+            let q = closest_point_on_triangle(p, a, b, c);
+            let d = p.distance(q);
+            if d <= max && best.is_none_or(|(bd, _, _)| d < bd) {
+                best = Some((d, t, q));
+            }
+        }
+        best.map(|(_, t, q)| (t, q))
+    }
+
     /// The distance from `p` to the surface, when it is at most `max`.
     pub fn distance_within(&self, p: DVec3, max: f64) -> Option<f64> {
         let r = DVec3::splat(max + self.pad);
@@ -196,51 +211,59 @@ impl Surface {
     }
 }
 
-/// The distance from a point to a triangle (Ericson, Real-Time Collision Detection §5.1.5).
+/// The distance from a point to a triangle.
 pub fn point_triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    p.distance(closest_point_on_triangle(p, a, b, c))
+}
+
+/// The point of a triangle nearest to `p` (Ericson, Real-Time Collision Detection §5.1.5).
+pub fn closest_point_on_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> DVec3 {
     let ab = b - a;
     let ac = c - a;
     let ap = p - a;
     let d1 = ab.dot(ap);
     let d2 = ac.dot(ap);
     if d1 <= 0.0 && d2 <= 0.0 {
-        return p.distance(a);
+        return a;
     }
     let bp = p - b;
     let d3 = ab.dot(bp);
     let d4 = ac.dot(bp);
     if d3 >= 0.0 && d4 <= d3 {
-        return p.distance(b);
+        return b;
     }
     let vc = d1 * d4 - d3 * d2;
     if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
         let v = d1 / (d1 - d3);
-        return p.distance(a + ab * v);
+        return a + ab * v;
     }
     let cp = p - c;
     let d5 = ab.dot(cp);
     let d6 = ac.dot(cp);
     if d6 >= 0.0 && d5 <= d6 {
-        return p.distance(c);
+        return c;
     }
     let vb = d5 * d2 - d1 * d6;
     if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
         let w = d2 / (d2 - d6);
-        return p.distance(a + ac * w);
+        return a + ac * w;
     }
     let va = d3 * d6 - d5 * d4;
     if va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0 {
         let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        return p.distance(b + (c - b) * w);
+        return b + (c - b) * w;
     }
     let denom = 1.0 / (va + vb + vc);
     if !denom.is_finite() {
         // Degenerate triangle: nearest of its edges' ends.
-        return p.distance(a).min(p.distance(b)).min(p.distance(c));
+        return [a, b, c]
+            .into_iter()
+            .min_by(|x, y| p.distance(*x).total_cmp(&p.distance(*y)))
+            .unwrap_or(a);
     }
     let v = vb * denom;
     let w = vc * denom;
-    p.distance(a + ab * v + ac * w)
+    a + ab * v + ac * w
 }
 
 #[cfg(test)]
@@ -261,6 +284,20 @@ mod tests {
         ];
         let t = vec![[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7]];
         Surface::new(&p, &t)
+    }
+
+    #[test]
+    fn closest_point_is_on_the_nearest_layer() {
+        let s = two_layers();
+        let (t, c) = s.closest_within(DVec3::new(0.5, 0.25, 0.3), 1.0).unwrap();
+        assert!((c - DVec3::new(0.5, 0.25, 0.0)).length() < 1e-12, "{c}");
+        assert!(t < 2, "a triangle of the lower layer: {t}");
+        let (_, c) = s.closest_within(DVec3::new(0.5, 0.5, 0.8), 1.0).unwrap();
+        assert!((c.z - 1.0).abs() < 1e-12);
+        // Beyond the square's edge the nearest point is on the edge.
+        let (_, c) = s.closest_within(DVec3::new(1.5, 0.5, 0.1), 1.0).unwrap();
+        assert!((c - DVec3::new(1.0, 0.5, 0.0)).length() < 1e-12, "{c}");
+        assert!(s.closest_within(DVec3::new(5.0, 5.0, 5.0), 1.0).is_none());
     }
 
     #[test]

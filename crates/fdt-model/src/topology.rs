@@ -112,11 +112,19 @@ impl Topology {
 
     /// The shortest path along edges from `from` to `to` (Euclidean edge lengths, ties broken by
     /// vertex index), both ends included; `None` when they are not connected.
+    ///
+    /// An edge between coincident vertices (where a closed mouth joins its two lips' copies of
+    /// the lip line) costs as much as the straight line from `from` to `to`: a contour walked
+    /// along one lip must not slip onto the other lip's copy of the same points.
     pub fn shortest_path(&self, positions: &[DVec3], from: u32, to: u32) -> Option<Vec<u32>> {
         let n = self.len();
         if from as usize >= n || to as usize >= n {
             return None;
         }
+        let (Some(a), Some(b)) = (positions.get(from as usize), positions.get(to as usize)) else {
+            return None;
+        };
+        let jump = a.distance(*b).max(f64::MIN_POSITIVE);
         let mut dist = vec![f64::INFINITY; n];
         let mut prev = vec![u32::MAX; n];
         let mut heap = BinaryHeap::new();
@@ -130,7 +138,12 @@ impl Topology {
                 break;
             }
             for &w in self.neighbours(v) {
-                let nd = d + positions[v as usize].distance(positions[w as usize]);
+                let (Some(p), Some(q)) = (positions.get(v as usize), positions.get(w as usize))
+                else {
+                    continue;
+                };
+                let len = p.distance(*q);
+                let nd = d + if len > 0.0 { len } else { jump };
                 if nd < dist[w as usize] {
                     dist[w as usize] = nd;
                     prev[w as usize] = v;

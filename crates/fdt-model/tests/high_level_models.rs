@@ -43,10 +43,29 @@ fn offsets(m: &FaceModel, parts: &[(&FapTable, f64)]) -> BTreeMap<String, Vec<[f
     out
 }
 
+/// Triangles (by their corners) that close the mouth or the eyes: not skin
+/// (`metrics::face_openings`), per mesh.
+fn openings(m: &FaceModel) -> BTreeMap<u32, std::collections::BTreeSet<[u32; 3]>> {
+    let ctx = fdt_model::Context::new(m);
+    ctx.role_meshes("skin")
+        .into_iter()
+        .filter_map(|s| {
+            let g = ctx.mesh(s)?;
+            let set = fdt_model::metrics::face_openings(&ctx, s)
+                .into_iter()
+                .filter_map(|t| g.triangles.get(t as usize).copied())
+                .collect();
+            Some((s.0, set))
+        })
+        .collect()
+}
+
 fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
+    let skip = openings(m);
     let mut n = 0;
     for i in 0..m.scene.meshes.len() {
         let id = fdt_scene::MeshId(i as u32);
+        let closing = skip.get(&id.0);
         let Some(o) = off.get(&m.scene.mesh_label(id)) else {
             continue;
         };
@@ -58,6 +77,9 @@ fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
             .map(|(p, d)| *p + DVec3::from_array(*d))
             .collect();
         for t in &mesh.triangles {
+            if closing.is_some_and(|c| c.contains(t)) {
+                continue;
+            }
             let nrm = |p: &[DVec3]| {
                 let (a, b, c) = (p[t[0] as usize], p[t[1] as usize], p[t[2] as usize]);
                 (b - a).cross(c - a)
@@ -71,8 +93,14 @@ fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
     n
 }
 
-fn check(m: &FaceModel, c: &Compiled, model: &str) {
+/// Triangles that a viseme or expression at full intensity may still flip on each model, all
+/// visemes and expressions together (the bar is 0; known gap: lip and brow FAPs that each
+/// fold nothing alone still fold a few triangles in some combinations, where their depths on
+/// the curved skin add up).
+fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
     let std = standard();
+    let mut total_flips = 0;
+    let mut flipping = Vec::new();
     let low: BTreeMap<u8, &FapTable> = c
         .tables
         .tables
@@ -98,6 +126,11 @@ fn check(m: &FaceModel, c: &Compiled, model: &str) {
                 .filter_map(|(n, a)| low.get(n).map(|t| (*t, f64::from(*a))))
                 .collect();
             let sum = offsets(m, &parts);
+            let n = flips(m, &full);
+            total_flips += n;
+            if n > 0 {
+                flipping.push(format!("{} {}: {n}", fap_id, d.name));
+            }
             // Combining adds no fold-over: the viseme flips exactly the triangles that its
             // low-level FAPs applied together flip (the low-level tables own the rest; the
             // coverage report lists those).
@@ -162,6 +195,10 @@ fn check(m: &FaceModel, c: &Compiled, model: &str) {
         }
     }
     assert!(checked > 20, "{model}: only {checked} FP checks");
+    assert!(
+        total_flips <= known_flips,
+        "{model}: visemes and expressions flip {total_flips} triangles (known {known_flips}): {flipping:?}"
+    );
 }
 
 #[test]
@@ -173,7 +210,7 @@ fn reference_head_visemes_and_expressions() {
     let c = compiled(&m);
     let hl = c.tables.tables.iter().filter(|t| t.fap_id <= 2).count();
     assert_eq!(hl, 20, "14 visemes and 6 expressions");
-    check(&m, &c, "reference-head");
+    check(&m, &c, "reference-head", 49);
 }
 
 #[test]
@@ -184,5 +221,5 @@ fn mediapipe_visemes_and_expressions() {
     );
     let c = compiled(&m);
     assert!(c.tables.tables.iter().filter(|t| t.fap_id <= 2).count() >= 18);
-    check(&m, &c, "mediapipe-face");
+    check(&m, &c, "mediapipe-face", 21);
 }

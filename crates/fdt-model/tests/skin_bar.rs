@@ -69,39 +69,42 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 }
 
 /// Worst distance of a moved vertex from the neutral skin, relative to F·FAPU, measured on
-/// this mesh. The bar is 0.01; the FAPs above it are known gaps (vertices on facets that face
-/// sideways or down follow rigidly, and the lips pass folds of the frontal view), kept here so
-/// that any regression fails.
+/// this mesh over `metrics::test_amplitudes`. The bar is 0.01; the FAPs above it are known
+/// gaps, kept here so that any regression fails: vertices on facets that face sideways or down
+/// keep their depth, vertices whose surface depth would fold a triangle follow the FP's depth
+/// by their weight (the fold guard, `fdt_model::fold`), and the lips pass folds of the frontal
+/// view. Vertices that frontal localisation cannot place go to the nearest point of the skin
+/// (18, 37 and 38 now meet the bar); the fold guard stretched the falloffs, so more of each
+/// lip and brow region moves, and departs where it follows the FP's depth. The middle and
+/// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`) and leave it only
+/// where that still turns a triangle; the inner brows and the lips still blend off it.
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
-    (4, 0.93),
-    (5, 0.07),
-    (6, 0.93),
-    (7, 0.93),
-    (8, 0.84),
-    (9, 0.84),
-    (10, 0.40),
-    (11, 0.40),
-    (12, 0.92),
-    (13, 0.92),
-    (18, 0.04),
-    (31, 0.04),
-    (32, 0.04),
-    (33, 0.06),
-    (34, 0.06),
-    (35, 0.08),
-    (36, 0.08),
-    (37, 0.012),
-    (38, 0.012),
-    (51, 0.99),
-    (52, 0.07),
-    (53, 0.68),
-    (54, 0.68),
-    (55, 0.93),
-    (56, 0.93),
-    (57, 0.48),
-    (58, 0.48),
-    (59, 0.71),
-    (60, 0.71),
+    (4, 1.0),
+    (5, 0.47),
+    (6, 0.94),
+    (7, 0.94),
+    (8, 1.0),
+    (9, 1.0),
+    (10, 0.64),
+    (11, 0.64),
+    (12, 1.0),
+    (13, 1.0),
+    (31, 0.36),
+    (32, 0.36),
+    (33, 0.17),
+    (34, 0.17),
+    (35, 0.22),
+    (36, 0.22),
+    (51, 0.95),
+    (52, 1.0),
+    (53, 0.99),
+    (54, 0.99),
+    (55, 1.0),
+    (56, 1.0),
+    (57, 0.67),
+    (58, 0.67),
+    (59, 1.0),
+    (60, 1.0),
 ];
 
 #[test]
@@ -130,58 +133,19 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
     }
 }
 
-/// The amplitudes (negative, positive) up to which a FAP folds no triangle of this mesh,
-/// measured in twentieths of the range. The bar asks for the range ends; where these are short
-/// of them the FAP is a known gap.
-const FOLD_FREE: &[(u8, i32, i32)] = &[
-    (4, -300, 225),
-    (5, -950, 300),
-    (6, -15, 90),
-    (7, -15, 90),
-    (8, 0, 300),
-    (9, 0, 300),
-    (10, -200, 270),
-    (11, -200, 270),
-    (12, -50, 165),
-    (13, -50, 165),
-    (14, 0, 240),
-    (15, -108, 108),
-    (16, -1080, 1080),
-    (17, -1080, 1080),
-    (18, -300, 180),
-    (31, -180, 400),
-    (32, -180, 400),
-    (33, -300, 360),
-    (34, -300, 360),
-    (35, -360, 400),
-    (36, -360, 400),
-    (37, -300, 195),
-    (38, -300, 195),
-    (39, -300, 300),
-    (40, -300, 300),
-    (41, 0, 255),
-    (42, 0, 255),
-    (51, -300, 150),
-    (52, -800, 300),
-    (53, -75, 135),
-    (54, -75, 135),
-    (55, -300, 165),
-    (56, -300, 165),
-    (57, -450, 300),
-    (58, -450, 300),
-    (59, -225, 180),
-    (60, -225, 180),
-    (61, -300, 195),
-    (62, -300, 195),
-    (63, -300, 300),
-    (64, -300, 300),
-];
+/// Amplitudes at which a FAP still folds triangles of this mesh, with the most it may fold
+/// there: known gaps of the bar (zero flips over the whole range). Brow raise 31/32 at −400
+/// (the inner brow drops onto the lid's fold), the upper lip's 55/56 at +300 (its middle pulled
+/// down over the closed mouth's seam).
+const KNOWN_FOLDS: &[(u8, i32, usize)] =
+    &[(31, -400, 2), (32, -400, 2), (55, 300, 1), (56, 300, 1)];
 
 #[test]
-fn no_fold_overs_within_the_measured_fold_free_amplitudes() {
+fn no_fold_overs_across_each_range() {
     let c = common::mediapipe_compiled();
     let ctx = common::mediapipe_ctx();
     let ev = Evaluator::new(&c.tables);
+    let model = common::mediapipe();
     let skin = ctx.role_meshes("skin")[0];
     let skip: BTreeSet<(MeshId, u32)> = metrics::face_openings(&ctx, skin)
         .into_iter()
@@ -193,16 +157,17 @@ fn no_fold_overs_within_the_measured_fold_free_amplitudes() {
     );
     let before = metrics::neutral(&ctx);
     for &n in SKIN_FAPS {
-        let &(_, lo, hi) = FOLD_FREE.iter().find(|x| x.0 == n).unwrap();
-        for f in [lo, lo / 2, hi / 2, hi] {
-            if f == 0 {
-                continue;
-            }
-            let after = metrics::deform(&ctx, &ev, &single(n, f64::from(f)));
+        let e = model.fap_table.get(n).unwrap();
+        for f in metrics::test_amplitudes(e.range) {
+            let after = metrics::deform(&ctx, &ev, &single(n, f));
             let flips = metrics::normal_flips(&ctx, &before, &after, &skip);
+            let allowed = KNOWN_FOLDS
+                .iter()
+                .find(|k| k.0 == n && f64::from(k.1) == f)
+                .map_or(0, |k| k.2);
             assert!(
-                flips.is_empty(),
-                "FAP {n} at {f}: {} flipped triangles {flips:?}",
+                flips.len() <= allowed,
+                "FAP {n} at {f}: {} flipped triangles {flips:?} (known: {allowed})",
                 flips.len()
             );
         }

@@ -46,8 +46,11 @@ fn lower_lip_faps_never_move_the_upper_lip_open_or_closed() {
                 let m = moved(&model, &c, fap);
                 assert!(!m.is_empty(), "FAP {fap} moves nothing (closed {closed})");
                 for (p, v) in &m {
+                    // The lip corners, from the inner 2.4/2.5 (x = ±1) to the outer 8.3/8.4
+                    // (±1.5), belong to both lips, as in the MediaPipe leakage test.
+                    let corner = p.y == 0.0 && (1.0..=1.5).contains(&p.x.abs());
                     assert!(
-                        p.y < 0.0 || lower.contains(v),
+                        p.y < 0.0 || lower.contains(v) || corner,
                         "FAP {fap} (closed {closed}, curved {curved}) moves upper vertex {v} at {p}"
                     );
                 }

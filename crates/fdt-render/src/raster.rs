@@ -10,6 +10,9 @@ use crate::pose::mesh_triangles;
 /// Supersampling factor per axis (the picture is drawn this much larger, then averaged).
 const SS: u32 = 2;
 
+/// The colour of a vertex [`ColoredMesh`] gives none.
+const GREY: [f64; 3] = [0.8, 0.8, 0.8];
+
 /// An orthographic view: screen axes in world coordinates and the mapping to pixels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct View {
@@ -120,6 +123,77 @@ pub fn mesh_color(scene: &Scene, mesh: MeshId) -> [f64; 3] {
 /// Draws `meshes` in `view`: nearest surface wins, shaded `0.25 + 0.75·|n·l|` with a light
 /// from the upper left front; both sides of a triangle are lit (mouth interiors show).
 pub fn render(view: &View, meshes: &[DrawMesh<'_>]) -> Image {
+    let layers: Vec<Layer<'_>> = meshes
+        .iter()
+        .map(|m| Layer {
+            positions: m.positions,
+            triangles: m.triangles,
+            color: Paint::Uniform(m.color),
+        })
+        .collect();
+    draw(view, &layers)
+}
+
+/// One mesh to draw with a colour per vertex (a weight heat map, highlighted vertices).
+#[derive(Debug, Clone)]
+pub struct ColoredMesh<'a> {
+    /// World positions.
+    pub positions: &'a [DVec3],
+    /// Triangles (indices into `positions`; out-of-range ones are skipped).
+    pub triangles: &'a [[u32; 3]],
+    /// Diffuse colour of each vertex, linear 0..1, interpolated across triangles; a vertex
+    /// without one is light grey.
+    pub colors: &'a [[f64; 3]],
+}
+
+/// Like [`render`], with colours interpolated from the vertices.
+///
+/// ```
+/// use fdt_render::raster::{ColoredMesh, View, render_colored};
+/// use glam::DVec3;
+/// let p = [DVec3::new(0., 0., 0.), DVec3::new(1., 0., 0.), DVec3::new(0., 1., 0.)];
+/// let c = [[1., 0., 0.], [0., 1., 0.], [0., 0., 1.]];
+/// let img = render_colored(&View::fit_front(&p, 32), &[ColoredMesh { positions: &p, triangles: &[[0, 1, 2]], colors: &c }]);
+/// assert!(img.pixels.iter().any(|px| px[0] > px[2]) && img.pixels.iter().any(|px| px[2] > px[0]));
+/// ```
+pub fn render_colored(view: &View, meshes: &[ColoredMesh<'_>]) -> Image {
+    let layers: Vec<Layer<'_>> = meshes
+        .iter()
+        .map(|m| Layer {
+            positions: m.positions,
+            triangles: m.triangles,
+            color: Paint::PerVertex(m.colors),
+        })
+        .collect();
+    draw(view, &layers)
+}
+
+/// How a mesh is coloured.
+enum Paint<'a> {
+    /// One colour (the original [`render`]: the exact same arithmetic as before).
+    Uniform([f64; 3]),
+    /// A colour per vertex.
+    PerVertex(&'a [[f64; 3]]),
+}
+
+struct Layer<'a> {
+    positions: &'a [DVec3],
+    triangles: &'a [[u32; 3]],
+    color: Paint<'a>,
+}
+
+impl View {
+    /// The pixel position of a world point (x right, y down, in picture pixels).
+    pub fn project(&self, p: DVec3) -> (f64, f64) {
+        let (cx, cy) = (self.center.dot(self.right), self.center.dot(self.up));
+        (
+            (p.dot(self.right) - cx) * self.scale + f64::from(self.width) / 2.0,
+            f64::from(self.height) / 2.0 - (p.dot(self.up) - cy) * self.scale,
+        )
+    }
+}
+
+fn draw(view: &View, meshes: &[Layer<'_>]) -> Image {
     let (w, h) = (view.width * SS, view.height * SS);
     let mut color = vec![
         [
@@ -197,9 +271,15 @@ pub fn render(view: &View, meshes: &[DrawMesh<'_>]) -> Image {
                         .try_normalize()
                         .unwrap_or(toward);
                     let shade = 0.25 + 0.75 * nrm.dot(light).abs();
-                    color[i] = m
-                        .color
-                        .map(|c| (c * shade * 255.0).clamp(0.0, 255.0) as f32);
+                    let base = match m.color {
+                        Paint::Uniform(c) => c,
+                        Paint::PerVertex(cs) => {
+                            let get = |k: usize| cs.get(t[k] as usize).copied().unwrap_or(GREY);
+                            let [ca, cb, cc] = [get(0), get(1), get(2)];
+                            [0, 1, 2].map(|k| ca[k] * wa + cb[k] * wb + cc[k] * wc)
+                        }
+                    };
+                    color[i] = base.map(|c| (c * shade * 255.0).clamp(0.0, 255.0) as f32);
                 }
             }
         }

@@ -36,6 +36,7 @@ use crate::transform::{AxisAngle, TransformFields};
 use crate::{LoadError, LoadResult};
 use fdt_diag::{Diagnostic, Diagnostics, FileId, SourceMap, Span};
 use glam::{DMat3, DMat4, DQuat, DVec2, DVec3};
+use gltf::accessor::{DataType, Dimensions};
 use gltf::mesh::Mode;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -81,9 +82,9 @@ pub fn read_bytes(
 ) -> LoadResult {
     let mut diags = Diagnostics::new();
     let is_glb = bytes.starts_with(b"glTF");
-    let json_text = if is_glb {
+    let (json_text, bad_utf8) = if is_glb {
         match glb_json_chunk(bytes) {
-            Ok(j) => String::from_utf8_lossy(j).into_owned(),
+            Ok(j) => fdt_diag::decode_utf8(j),
             Err(msg) => {
                 let file = sources.add(name.to_string(), String::new());
                 diags.push(
@@ -96,7 +97,7 @@ pub fn read_bytes(
             }
         }
     } else {
-        String::from_utf8_lossy(bytes).into_owned()
+        fdt_diag::decode_utf8(bytes)
     };
     let display = if is_glb {
         format!("{name} (JSON chunk)")
@@ -104,6 +105,11 @@ pub fn read_bytes(
         name.to_string()
     };
     let file = sources.add(display, json_text.clone());
+    // glTF JSON is UTF-8; a JSON error at "line 1 column 1" would not say what is wrong.
+    if let Some(bad) = bad_utf8 {
+        diags.push(bad.diagnostic(file, "gltf::utf8", "the glTF JSON", "glTF JSON files"));
+        return Err(LoadError::Invalid(diags));
+    }
     if let Some(d) = position_accessor_out_of_range(&json_text, file) {
         diags.push(d);
         return Err(LoadError::Invalid(diags));
@@ -156,6 +162,7 @@ pub fn read_bytes(
         diags: Diagnostics::new(),
         materials: BTreeMap::new(),
         meshes: BTreeMap::new(),
+        visited: std::collections::BTreeSet::new(),
     };
     let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
         Some(s) => {
@@ -274,6 +281,11 @@ fn position_accessor_out_of_range(json_text: &str, file: FileId) -> Option<Diagn
     None
 }
 
+/// Whether an accessor has the dimensions and one of the component types a gltf reader expects.
+fn readable(dims: Dimensions, ty: DataType, want: Dimensions, types: &[DataType]) -> bool {
+    dims == want && types.contains(&ty)
+}
+
 fn gltf_error(e: &gltf::Error, file: FileId, text: &str) -> Diagnostic {
     match e {
         gltf::Error::Deserialize(j) => {
@@ -335,6 +347,10 @@ struct Build<'a> {
     materials: BTreeMap<usize, (MaterialId, Option<TextureId>)>,
     /// glTF mesh index → the IR meshes of its primitives (with their first Shape node).
     meshes: BTreeMap<usize, Vec<(Option<MeshId>, NodeId)>>,
+    /// glTF node indices already read: glTF nodes form a strict tree, so a node reached twice is
+    /// a cycle or a second parent. Without this, a cycle with two children per node would be
+    /// walked 2^256 times before the depth limit stops it.
+    visited: std::collections::BTreeSet<usize>,
 }
 
 /// Deeper than this is a cycle the validator missed, or a file built to exhaust the stack.
@@ -362,6 +378,25 @@ impl Build<'_> {
     }
 
     fn node(&mut self, parent: NodeId, n: &gltf::Node, depth: usize) {
+        if !self.visited.insert(n.index()) {
+            // Reported once: the first repeat names the problem.
+            if !self
+                .diags
+                .iter()
+                .any(|d| d.code.as_deref() == Some("gltf::node-cycle"))
+            {
+                self.diags.push(
+                    Diagnostic::error(format!(
+                        "node {} is reached twice: the node hierarchy has a cycle or a node with two parents",
+                        n.index()
+                    ))
+                    .with_code("gltf::node-cycle")
+                    .with_label(self.file, find_key(self.json, "nodes"), "nodes")
+                    .with_help("glTF nodes form a strict tree: check the `children` lists"),
+                );
+            }
+            return;
+        }
         if depth > MAX_DEPTH {
             self.diags.push(
                 Diagnostic::error(format!("node hierarchy deeper than {MAX_DEPTH} levels"))
@@ -598,18 +633,21 @@ impl Build<'_> {
             return None;
         }
         // gltf's index reader hits `unreachable!` for a component type other than u8/u16/u32.
+        // It also asserts the element size: the indices must be SCALAR.
         if let Some(a) = p.indices()
-            && !matches!(
-                a.data_type(),
-                gltf::accessor::DataType::U8
-                    | gltf::accessor::DataType::U16
-                    | gltf::accessor::DataType::U32
-            )
+            && (a.dimensions() != Dimensions::Scalar
+                || !matches!(
+                    a.data_type(),
+                    gltf::accessor::DataType::U8
+                        | gltf::accessor::DataType::U16
+                        | gltf::accessor::DataType::U32
+                ))
         {
             self.diags.push(
                 Diagnostic::error(format!(
-                    "`{label}` primitive {}: the indices are {:?}, not unsigned integers",
+                    "`{label}` primitive {}: the indices are {:?} of {:?}, not SCALAR unsigned integers",
                     p.index(),
+                    a.dimensions(),
                     a.data_type()
                 ))
                 .with_code("gltf::bad-accessor")
@@ -668,20 +706,78 @@ impl Build<'_> {
         for t in &triangles {
             polygons.push(t);
         }
-        let tex_coords: Vec<DVec2> = reader
-            .read_tex_coords(0)
+        // gltf's attribute readers assume the accessor types the specification allows (they
+        // only assert the element size): check them first, and drop what is not readable.
+        let tex_ok = p.get(&gltf::Semantic::TexCoords(0)).is_none_or(|a| {
+            readable(
+                a.dimensions(),
+                a.data_type(),
+                Dimensions::Vec2,
+                &[DataType::F32, DataType::U8, DataType::U16],
+            )
+        });
+        let normals_ok = p.get(&gltf::Semantic::Normals).is_none_or(|a| {
+            readable(
+                a.dimensions(),
+                a.data_type(),
+                Dimensions::Vec3,
+                &[DataType::F32],
+            )
+        });
+        let targets_ok = p.morph_targets().all(|t| {
+            [t.positions(), t.normals(), t.tangents()]
+                .into_iter()
+                .flatten()
+                .all(|a| {
+                    readable(
+                        a.dimensions(),
+                        a.data_type(),
+                        Dimensions::Vec3,
+                        &[DataType::F32],
+                    )
+                })
+        });
+        for (ok, what, key) in [
+            (
+                tex_ok,
+                "TEXCOORD_0 is not VEC2 of FLOAT, UNSIGNED_BYTE or UNSIGNED_SHORT",
+                "TEXCOORD_0",
+            ),
+            (normals_ok, "NORMAL is not VEC3 of FLOAT", "NORMAL"),
+            (
+                targets_ok,
+                "a morph target attribute is not VEC3 of FLOAT",
+                "targets",
+            ),
+        ] {
+            if !ok {
+                self.warn(
+                    format!("`{label}` primitive {}: {what}; ignored", p.index()),
+                    key,
+                    "re-export the model; the glTF specification fixes the accessor type of each attribute",
+                );
+            }
+        }
+        // The readers are made only for accessors that passed: making one checks the size.
+        let tex_coords: Vec<DVec2> = tex_ok
+            .then(|| reader.read_tex_coords(0))
+            .flatten()
             .map(|t| {
                 t.into_f32()
                     .map(|[u, v]| DVec2::new(u as f64, 1.0 - v as f64))
                     .collect()
             })
             .unwrap_or_default();
-        let normals: Vec<DVec3> = reader
-            .read_normals()
+        let normals: Vec<DVec3> = normals_ok
+            .then(|| reader.read_normals())
+            .flatten()
             .map(|it| it.map(v3).collect())
             .unwrap_or_default();
         let mut morph_targets = Vec::new();
-        for (k, (offsets, _, _)) in reader.read_morph_targets().enumerate() {
+        let targets = reader
+            .read_morph_targets()
+            .take(if targets_ok { usize::MAX } else { 0 });
+        for (k, (offsets, _, _)) in targets.enumerate() {
             let position_offsets: Vec<DVec3> = match offsets {
                 Some(o) => o.map(v3).collect(),
                 None => vec![DVec3::ZERO; n],
@@ -895,4 +991,88 @@ fn jacobi_eigen(m: DMat3) -> (DMat3, DVec3) {
         DVec3::new(v[0][2], v[1][2], v[2][2]),
     );
     (vecs, DVec3::new(a[0][0], a[1][1], a[2][2]))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A triangle whose attribute `attr` is an accessor of type `ty` (FLOAT, 3 elements).
+    fn triangle_with(attr: &str, ty: &str, target: bool) -> Vec<u8> {
+        // 3 × VEC3 positions, then 3 × 4 floats for the odd accessor (room for any type).
+        let mut buf = Vec::new();
+        for v in [[0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]] {
+            buf.extend(v.iter().flat_map(|f| f.to_le_bytes()));
+        }
+        buf.extend([0u8; 48]);
+        let b64 = base64_encode(&buf);
+        let attrs = if target {
+            format!("\"attributes\":{{\"POSITION\":0}},\"targets\":[{{\"{attr}\":1}}]")
+        } else {
+            format!("\"attributes\":{{\"POSITION\":0,\"{attr}\":1}}")
+        };
+        format!(
+            "{{\"asset\":{{\"version\":\"2.0\"}},\"scene\":0,\"scenes\":[{{\"nodes\":[0]}}],\"nodes\":[{{\"name\":\"Skin\",\"mesh\":0}}],\"buffers\":[{{\"byteLength\":{},\"uri\":\"data:application/octet-stream;base64,{b64}\"}}],\"bufferViews\":[{{\"buffer\":0,\"byteOffset\":0,\"byteLength\":36}},{{\"buffer\":0,\"byteOffset\":36,\"byteLength\":48}}],\"accessors\":[{{\"bufferView\":0,\"componentType\":5126,\"count\":3,\"type\":\"VEC3\",\"min\":[0,0,0],\"max\":[1,1,0]}},{{\"bufferView\":1,\"componentType\":5126,\"count\":3,\"type\":\"{ty}\"}}],\"meshes\":[{{\"primitives\":[{{{attrs}}}]}}]}}",
+            buf.len()
+        )
+        .into_bytes()
+    }
+
+    fn base64_encode(bytes: &[u8]) -> String {
+        const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+        let mut out = String::new();
+        for c in bytes.chunks(3) {
+            let n = (u32::from(c[0]) << 16)
+                | (u32::from(*c.get(1).unwrap_or(&0)) << 8)
+                | u32::from(*c.get(2).unwrap_or(&0));
+            for k in 0..4 {
+                if k <= c.len() {
+                    out.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
+                } else {
+                    out.push('=');
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn attributes_of_the_wrong_type_are_ignored_not_a_panic() {
+        // Each of these made the gltf crate's reader assert (found by the `gltf_read` fuzzer).
+        for (attr, ty, target) in [
+            ("TEXCOORD_0", "VEC3", false),
+            ("TEXCOORD_0", "SCALAR", false),
+            ("NORMAL", "VEC2", false),
+            ("NORMAL", "VEC4", true),
+            ("POSITION", "VEC2", true),
+        ] {
+            let bytes = triangle_with(attr, ty, target);
+            let mut sources = SourceMap::new();
+            let (scene, diags) = read_bytes(&bytes, "t.gltf", None, &mut sources)
+                .unwrap_or_else(|e| panic!("{attr} {ty}: {e:?}"));
+            assert_eq!(scene.meshes.len(), 1, "{attr} {ty}");
+            let m = &scene.meshes[0];
+            assert!(
+                m.tex_coords.is_empty() && m.normals.is_empty(),
+                "{attr} {ty}"
+            );
+            assert!(
+                diags
+                    .iter()
+                    .any(|d| d.code.as_deref() == Some("gltf::unsupported")),
+                "{attr} {ty}: {}",
+                sources.render_all(&diags)
+            );
+        }
+    }
+
+    #[test]
+    fn the_fuzzer_case_reads() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../tests/bad-inputs/gltf-texcoord-vec3/model.gltf");
+        let bytes = std::fs::read(path).unwrap();
+        let mut sources = SourceMap::new();
+        let (scene, _) = read_bytes(&bytes, "model.gltf", None, &mut sources).unwrap();
+        assert_eq!(scene.meshes[0].positions.len(), 3);
+    }
 }

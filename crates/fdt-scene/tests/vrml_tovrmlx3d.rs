@@ -8,8 +8,9 @@ mod common;
 
 use fdt_diag::FileId;
 use fdt_scene::vrml::ast::Document;
+use fdt_testkit::tool::{self, TOVRMLX3D};
+use fdt_testkit::validators::tovrmlx3d;
 use std::collections::BTreeMap;
-use std::process::Command;
 
 /// Node-type counts and IndexedFaceSet point counts, per occurrence (a `USE` counts again:
 /// tovrmlx3d sometimes writes a USE back as a copy). PROTO instances count by their own fields,
@@ -53,15 +54,7 @@ fn counts(text: &str) -> Counts {
 
 #[test]
 fn tovrmlx3d_reads_the_valid_corpus_like_we_do() {
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
-    let probe = Command::new("tovrmlx3d").arg("--version").output();
-    if probe.is_err() {
-        assert!(
-            !ci,
-            "tovrmlx3d is required in CI (apt-get install view3dscene)"
-        );
-        println!("SKIPPED: tovrmlx3d not installed");
-        eprintln!("SKIPPED: tovrmlx3d not installed");
+    if !tool::require(&TOVRMLX3D, "the cross-check of the VRML corpus") {
         return;
     }
     let mut checked = 0;
@@ -69,18 +62,8 @@ fn tovrmlx3d_reads_the_valid_corpus_like_we_do() {
         .into_iter()
         .chain(common::files("valid/parts"))
     {
-        let out = Command::new("tovrmlx3d")
-            .arg(&path)
-            .arg("--encoding=classic")
-            .output()
-            .expect("run tovrmlx3d");
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            out.status.success() && stderr.trim().is_empty(),
-            "tovrmlx3d on {}: status {:?}, stderr:\n{stderr}",
-            path.display(),
-            out.status
-        );
+        let out = tovrmlx3d(&path);
+        out.assert_silent(&path.display().to_string());
         let theirs = String::from_utf8(out.stdout).expect("UTF-8 output");
         let bytes = std::fs::read(&path).unwrap();
         let (ours, _) = fdt_scene::vrml::input::decode(&bytes).unwrap();

@@ -79,6 +79,7 @@ pub mod fapu;
 pub mod frame;
 pub mod model;
 pub mod parse;
+pub mod placement;
 pub mod resolve;
 pub mod schema;
 pub mod standard;

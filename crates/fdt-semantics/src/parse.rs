@@ -41,33 +41,24 @@ const FAPU_KEYS: &[&str] = &["IRISD0", "ES0", "ENS0", "MNS0", "MW0", "AU"];
 ///
 /// The file (and the list) are added to `sources`, so the diagnostics can be rendered. On
 /// success the warnings found are returned with the file; [`SemanticsError::Io`] means a file
-/// could not be read, [`SemanticsError::Invalid`] that the input has errors.
+/// could not be read, [`SemanticsError::Invalid`] that the input has errors (a file that is not
+/// UTF-8 among them: its diagnostic points at the first bad byte).
 pub fn load_semantics(
     path: &Path,
     sources: &mut SourceMap,
 ) -> Result<(SemanticsFile, Diagnostics), SemanticsError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SemanticsError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let (mut sem, mut diags) = parse_semantics(&path.display().to_string(), &text, sources)
-        .map_err(SemanticsError::Invalid)?;
+    let name = path.display().to_string();
+    let text = read_text(path, &name, "the semantics file", sources)?;
+    let (mut sem, mut diags) =
+        parse_semantics(&name, &text, sources).map_err(SemanticsError::Invalid)?;
     sem.path = Some(path.to_path_buf());
     if let Some(list) = sem.feature_point_file.clone() {
         let list_path = path
             .parent()
             .unwrap_or_else(|| Path::new(""))
             .join(&list.value);
-        let list_text = match std::fs::read_to_string(&list_path) {
-            Ok(t) => t,
-            Err(e) => {
-                return Err(SemanticsError::Io {
-                    path: list_path,
-                    message: e.to_string(),
-                });
-            }
-        };
         let name = list_path.display().to_string();
+        let list_text = read_text(&list_path, &name, "the feature point list", sources)?;
         let entries = parse_feature_point_list(&name, &list_text, sources)
             .map_err(SemanticsError::Invalid)?;
         merge_feature_point_list(&mut sem, entries, &mut diags);
@@ -76,6 +67,35 @@ pub fn load_semantics(
         }
     }
     Ok((sem, diags))
+}
+
+/// Reads a UTF-8 text file. A file in another encoding is an input error (exit code 1) at its
+/// first bad byte, with a hint, rather than an I/O error without a location; the decoded text is
+/// added to `sources` under `name` for the diagnostic to show.
+fn read_text(
+    path: &Path,
+    name: &str,
+    what: &str,
+    sources: &mut SourceMap,
+) -> Result<String, SemanticsError> {
+    let bytes = std::fs::read(path).map_err(|e| SemanticsError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    match fdt_diag::decode_utf8(&bytes) {
+        (text, None) => Ok(text),
+        (text, Some(bad)) => {
+            let file = sources.add(name, text);
+            let mut diags = Diagnostics::new();
+            diags.push(bad.diagnostic(
+                file,
+                "semantics::utf8",
+                what,
+                "semantics files and feature point lists",
+            ));
+            Err(SemanticsError::Invalid(diags))
+        }
+    }
 }
 
 /// Adds the entries of a feature point list to a semantics file, reporting labels given twice

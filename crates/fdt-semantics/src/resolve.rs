@@ -11,6 +11,7 @@ use crate::fapu::{
 };
 use crate::frame::{self, FrameError, PupilSource};
 use crate::model::*;
+use crate::placement::{allowed_on, home_roles, home_words};
 use crate::schema::{FpSpec, Located, SemanticsFile, SrcSpan};
 use crate::standard::standard;
 use crate::suggest::nearest;
@@ -54,7 +55,9 @@ pub fn resolve(
         world: BTreeMap::new(),
     };
     let roles = r.roles();
+    r.check_skin_surface(&roles);
     let feature_points = r.feature_points();
+    r.check_placement(&roles, &feature_points);
     r.missing_feature_points(&feature_points);
     if r.diags.has_errors() {
         // The frame and FAPU would only repeat the errors above as knock-on messages.
@@ -234,6 +237,181 @@ impl Resolver<'_> {
             );
         }
         roles
+    }
+
+    /// A skin without area cannot be a face: every vertex at one point, every triangle of zero
+    /// area, or no triangles at all. Checked here because a `[frame]` and `[fapu]` override would
+    /// otherwise let such a skin through to build an empty table.
+    fn check_skin_surface(&mut self, roles: &BTreeMap<Role, RoleObject>) {
+        let Some(skin) = roles.get(&Role::Skin) else {
+            return;
+        };
+        let Some(binding) = self.sem.objects.iter().find(|b| b.role == Role::Skin) else {
+            return;
+        };
+        let at = binding.object.at;
+        let (mut vertices, mut triangles, mut area) = (0usize, 0usize, 0.0f64);
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for &m in &skin.meshes {
+            let scene = self.scene;
+            let world = self.world(m);
+            vertices += world.len();
+            for p in world {
+                lo = lo.min(*p);
+                hi = hi.max(*p);
+            }
+            for t in &scene.mesh(m).triangles {
+                let corner = |i: u32| world.get(i as usize).copied();
+                if let (Some(a), Some(b), Some(c)) = (corner(t[0]), corner(t[1]), corner(t[2])) {
+                    triangles += 1;
+                    area += 0.5 * (b - a).cross(c - a).length();
+                }
+            }
+        }
+        let name = &binding.object.value;
+        let size = (hi - lo).length();
+        let coordinates = "check the skin's coordinates (a Transform with scale 0? all points on one line?), or bind `skin` to the face's surface mesh";
+        let (msg, label, help) = if vertices == 0 {
+            // Reported where a feature point indexes it ("has 0 vertices").
+            return;
+        } else if triangles == 0 {
+            (
+                format!("the skin `{name}` has no triangles"),
+                format!("{vertices} vertices, no faces"),
+                "give the skin its faces (OBJ `f` lines, VRML `coordIndex`, glTF triangles), or bind `skin` to the object that has them",
+            )
+        } else if size == 0.0 {
+            (
+                format!(
+                    "the skin `{name}` is degenerate: all its {vertices} vertices are at one point ({}, {}, {})",
+                    lo.x, lo.y, lo.z
+                ),
+                "no extent".to_string(),
+                coordinates,
+            )
+        } else if area <= 1e-12 * size * size {
+            (
+                if triangles == 1 {
+                    format!("the skin `{name}` has no area: its only triangle has zero area")
+                } else {
+                    format!(
+                        "the skin `{name}` has no area: all its {triangles} triangles have zero area"
+                    )
+                },
+                "zero-area surface".to_string(),
+                coordinates,
+            )
+        } else {
+            return;
+        };
+        self.err(
+            Diagnostic::error(msg)
+                .with_code("semantics::degenerate-skin")
+                .with_label(at.file, at.span, label)
+                .with_note("the FAPs move skin vertices over a surface; a skin without area has no face to animate")
+                .with_help(help),
+        );
+    }
+
+    /// Feature points on the object of a role for another part of the head (the left pupil on
+    /// the tongue) are errors; a tongue point on the skin while the model has a tongue object
+    /// is a warning. See [`crate::placement`].
+    fn check_placement(
+        &mut self,
+        roles: &BTreeMap<Role, RoleObject>,
+        fps: &BTreeMap<FpId, FeaturePoint>,
+    ) {
+        let mut seen = std::collections::BTreeSet::new();
+        for b in &self.sem.feature_points {
+            let object = match &b.spec {
+                FpSpec::Vertex { object, .. } | FpSpec::Centroid { object, .. } => object,
+                FpSpec::Point(_) => continue,
+            };
+            // Only the binding that was kept (duplicates are reported by the parser).
+            if !seen.insert(b.id) {
+                continue;
+            }
+            let mesh = match fps.get(&b.id).map(|f| &f.source) {
+                Some(FpSource::Vertex { mesh, .. } | FpSource::Centroid { mesh, .. }) => *mesh,
+                _ => continue,
+            };
+            // The most specific roles holding the mesh: a role bound to a group around the whole
+            // head (an extra `head`, a skin that is the root) also holds the tongue.
+            let holders: Vec<(&Role, &RoleObject)> = roles
+                .iter()
+                .filter(|(_, o)| o.meshes.contains(&mesh))
+                .collect();
+            let Some(fewest) = holders.iter().map(|(_, o)| o.meshes.len()).min() else {
+                continue;
+            };
+            let specific: Vec<&Role> = holders
+                .iter()
+                .filter(|(_, o)| o.meshes.len() == fewest)
+                .map(|(r, _)| *r)
+                .collect();
+            let what = standard().fp(b.id).map_or(String::new(), |d| {
+                let mut c = d.description.chars();
+                c.next().map_or(String::new(), |f| {
+                    format!(" ({}{})", f.to_lowercase(), c.as_str())
+                })
+            });
+            let home = home_roles(b.id);
+            let home_bound = home
+                .iter()
+                .find_map(|r| roles.get(r).map(|o| (r, o.name.clone())));
+            if !specific.iter().any(|r| allowed_on(b.id, r)) {
+                let role = specific.first().map_or("", |r| r.key());
+                let help = match &home_bound {
+                    Some((r, name)) => format!(
+                        "did you mean `object = \"{name}\"` (the `{}` object)?",
+                        r.key()
+                    ),
+                    None => match roles.get(&Role::Skin) {
+                        Some(o) => format!(
+                            "give {} on the skin `{}`, or as an explicit `point`",
+                            b.id, o.name
+                        ),
+                        None => format!("give {} as an explicit `point`", b.id),
+                    },
+                };
+                self.err(
+                    Diagnostic::error(format!(
+                        "feature point {}{what} is on `{}`, the `{role}` object",
+                        b.id, object.value
+                    ))
+                    .with_code("semantics::fp-wrong-object")
+                    .with_label(
+                        object.at.file,
+                        object.at.span,
+                        format!("the `{role}` object"),
+                    )
+                    .with_note(format!("{} belongs on {}", b.id, home_words(b.id)))
+                    .with_help(help),
+                );
+                continue;
+            }
+            // A tongue point on the skin while the model has a tongue: FAPs 43–47 would move the
+            // skin around the point instead of the tongue. (No FAP moves the teeth points.)
+            if home.first() == Some(&Role::Tongue)
+                && specific.iter().all(|r| **r == Role::Skin)
+                && let Some((r, name)) = home_bound
+            {
+                self.err(
+                    Diagnostic::warning(format!(
+                        "feature point {}{what} is on the skin, but the model has a `{}` object `{name}`",
+                        b.id,
+                        r.key()
+                    ))
+                    .with_code("semantics::fp-on-skin")
+                    .with_label(object.at.file, object.at.span, "the skin")
+                    .with_note(format!(
+                        "the FAPs that move {} move the object it is on",
+                        b.id
+                    ))
+                    .with_help(format!("did you mean `object = \"{name}\"`?")),
+                );
+            }
+        }
     }
 
     /// The mesh a feature point's object names: the node's only mesh, or the mesh of that name.
@@ -832,5 +1010,232 @@ fn implausible_reason(kind: FapuKind, large: bool) -> &'static str {
         (FapuKind::Mns, false) => "the mouth-nose points may be misplaced",
         (FapuKind::Ens, _) => "the nose point 9.15 or the pupils may be misplaced",
         _ => "a feature point may be misplaced",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fdt_scene::{Appearance, GroupKind, Mesh, Node, NodeKind};
+
+    /// A named shape: its positions and triangles.
+    type Shape<'a> = (&'a str, Vec<DVec3>, Vec<[u32; 3]>);
+
+    /// A scene of one Group `Head` holding a Shape per `(name, positions, triangles)`.
+    fn scene(shapes: &[Shape]) -> Scene {
+        let mut s = Scene::default();
+        s.nodes.push(Node {
+            name: Some("Head".into()),
+            parent: None,
+            children: Vec::new(),
+            kind: NodeKind::Group(GroupKind::Group),
+            use_of: None,
+            span: None,
+        });
+        s.roots.push(NodeId(0));
+        for (name, positions, triangles) in shapes {
+            let node = NodeId(s.nodes.len() as u32);
+            let mesh = MeshId(s.meshes.len() as u32);
+            s.meshes.push(Mesh {
+                name: Some(format!("{name}Mesh")),
+                node: Some(node),
+                positions: positions.clone(),
+                triangles: triangles.clone(),
+                ..Mesh::default()
+            });
+            s.nodes.push(Node {
+                name: Some((*name).into()),
+                parent: Some(NodeId(0)),
+                children: Vec::new(),
+                kind: NodeKind::Shape {
+                    mesh: Some(mesh),
+                    appearance: Appearance::default(),
+                },
+                use_of: None,
+                span: None,
+            });
+            s.nodes[0].children.push(node);
+        }
+        s
+    }
+
+    fn square(z: f64) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let p = |x, y| DVec3::new(x, y, z);
+        (
+            vec![p(-1.0, -1.0), p(1.0, -1.0), p(1.0, 1.0), p(-1.0, 1.0)],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+    }
+
+    /// A semantics file binding `objects`, giving `fps`, with frame and FAPU overrides so that
+    /// only the checks under test can fail.
+    fn semantics(objects: &str, fps: &str) -> String {
+        format!(
+            "[model]\nname = \"t\"\n[objects]\n{objects}\n[feature_points]\n{fps}\n[frame]\nx = [1, 0, 0]\ny = [0, 1, 0]\n[fapu]\nIRISD0 = 1.0\nES0 = 1.0\nENS0 = 1.0\nMNS0 = 1.0\nMW0 = 1.0\n"
+        )
+    }
+
+    /// Resolves; returns the rendered diagnostics and whether resolution succeeded.
+    fn run(scene: Scene, text: &str) -> (String, bool) {
+        let mut sources = SourceMap::new();
+        let (sem, _) = crate::parse_semantics("t.toml", text, &mut sources).unwrap();
+        match resolve(scene, &sem, &sources) {
+            Ok((_, d)) => (sources.render_all(&d), true),
+            Err(d) => (sources.render_all(&d), false),
+        }
+    }
+
+    fn face_tongue() -> Scene {
+        let (sp, st) = square(0.0);
+        let (tp, tt) = square(-1.0);
+        scene(&[("Face", sp, st), ("Tongue", tp, tt)])
+    }
+
+    #[test]
+    fn a_good_skin_resolves() {
+        let (sp, st) = square(0.0);
+        let (text, ok) = run(
+            scene(&[("Face", sp, st)]),
+            &semantics(
+                "skin = \"Face\"",
+                "\"2.1\" = { object = \"Face\", vertex = 0 }",
+            ),
+        );
+        assert!(ok, "{text}");
+        assert!(!text.contains("degenerate-skin"), "{text}");
+    }
+
+    #[test]
+    fn a_skin_without_area_is_an_error_at_its_binding() {
+        let line = vec![
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(3.0, 0.0, 0.0),
+        ];
+        let one_point = vec![DVec3::ONE; 4];
+        for (positions, triangles, want) in [
+            (
+                line.clone(),
+                vec![[0, 1, 2], [1, 3, 2]],
+                "all its 2 triangles have zero area",
+            ),
+            (
+                line.clone(),
+                vec![[0, 1, 2]],
+                "its only triangle has zero area",
+            ),
+            (
+                one_point,
+                vec![[0, 1, 2]],
+                "all its 4 vertices are at one point (1, 1, 1)",
+            ),
+            (line, vec![], "has no triangles"),
+        ] {
+            let (text, ok) = run(
+                scene(&[("Face", positions, triangles)]),
+                &semantics(
+                    "skin = \"Face\"",
+                    "\"2.1\" = { object = \"Face\", vertex = 0 }",
+                ),
+            );
+            assert!(!ok, "{text}");
+            assert!(text.contains("error[semantics::degenerate-skin]"), "{text}");
+            assert!(text.contains(want), "{want}: {text}");
+            // At the `skin = "Face"` value.
+            assert!(text.contains("t.toml:4:8"), "{text}");
+        }
+    }
+
+    #[test]
+    fn a_pupil_on_the_tongue_is_an_error_with_the_right_object_as_hint() {
+        let (sp, st) = square(0.0);
+        let (tp, tt) = square(-1.0);
+        let (ep, et) = square(0.5);
+        let text = semantics(
+            "skin = \"Face\"\ntongue = \"Tongue\"\nleft_eye = \"LeftEye\"",
+            "\"3.5\" = { object = \"Tongue\", vertex = 0 }",
+        );
+        let (out, ok) = run(
+            scene(&[("Face", sp, st), ("Tongue", tp, tt), ("LeftEye", ep, et)]),
+            &text,
+        );
+        assert!(!ok, "{out}");
+        assert!(
+            out.contains("error[semantics::fp-wrong-object]: feature point 3.5 (center of the pupil of left eye) is on `Tongue`, the `tongue` object"),
+            "{out}"
+        );
+        assert!(out.contains("t.toml:8:20"), "{out}");
+        assert!(
+            out.contains("did you mean `object = \"LeftEye\"` (the `left_eye` object)?"),
+            "{out}"
+        );
+    }
+
+    #[test]
+    fn a_chin_on_the_tongue_is_an_error_pointing_at_the_skin() {
+        let (out, ok) = run(
+            face_tongue(),
+            &semantics(
+                "skin = \"Face\"\ntongue = \"Tongue\"",
+                "\"2.1\" = { object = \"Tongue\", vertex = 1 }",
+            ),
+        );
+        assert!(!ok, "{out}");
+        assert!(out.contains("2.1 belongs on the skin"), "{out}");
+        assert!(out.contains("give 2.1 on the skin `Face`"), "{out}");
+    }
+
+    #[test]
+    fn points_on_their_own_objects_and_on_unbound_objects_pass() {
+        let (out, ok) = run(
+            face_tongue(),
+            &semantics(
+                "skin = \"Face\"\ntongue = \"Tongue\"",
+                "\"2.1\" = { object = \"Face\", vertex = 0 }\n\"6.1\" = { object = \"Tongue\", vertex = 2 }",
+            ),
+        );
+        assert!(ok, "{out}");
+        assert!(
+            !out.contains("fp-wrong-object") && !out.contains("fp-on-skin"),
+            "{out}"
+        );
+        // Without a tongue role, the tongue object is not judged.
+        let (out, ok) = run(
+            face_tongue(),
+            &semantics(
+                "skin = \"Face\"",
+                "\"2.1\" = { object = \"Tongue\", vertex = 0 }",
+            ),
+        );
+        assert!(ok, "{out}");
+    }
+
+    #[test]
+    fn the_most_specific_role_decides() {
+        // An extra role around the whole head holds the tongue too; the tongue role decides.
+        let text = semantics(
+            "skin = \"Face\"\ntongue = \"Tongue\"\n[objects.extra]\nhead = \"Head\"",
+            "\"3.5\" = { object = \"Tongue\", vertex = 0 }",
+        );
+        let (out, ok) = run(face_tongue(), &text);
+        assert!(!ok, "{out}");
+        assert!(out.contains("fp-wrong-object"), "{out}");
+    }
+
+    #[test]
+    fn a_tongue_point_on_the_skin_of_a_head_with_a_tongue_warns() {
+        let (out, ok) = run(
+            face_tongue(),
+            &semantics(
+                "skin = \"Face\"\ntongue = \"Tongue\"",
+                "\"6.1\" = { object = \"Face\", vertex = 0 }",
+            ),
+        );
+        assert!(ok, "{out}");
+        assert!(
+            out.contains("warning[semantics::fp-on-skin]: feature point 6.1 (tip of the tongue) is on the skin, but the model has a `tongue` object `Tongue`"),
+            "{out}"
+        );
     }
 }

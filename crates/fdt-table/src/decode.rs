@@ -99,24 +99,153 @@ pub fn eval_mesh_table(
     out: &mut [[f64; 3]],
 ) -> Result<usize, TableError> {
     mesh.validate()?;
+    Ok(eval_checked_mesh_table(mesh, f, out))
+}
+
+/// [`eval_mesh_table`] without the check, for a table that has passed
+/// [`FaceDefMesh::validate`] already: a caller that evaluates one table at many FAP values
+/// checks it once instead of scanning every displacement at every value. Returns the number
+/// of skipped indices. On a table that breaks the rules the offsets are meaningless, but it
+/// never panics and never writes outside `out`.
+///
+/// ```
+/// use fdt_table::{FaceDefMesh, decode::eval_checked_mesh_table};
+/// let mesh = FaceDefMesh {
+///     target: "face".into(),
+///     borders: vec![-1000, 0, 500, 1000],
+///     indices: vec![50, 51],
+///     displacements: vec![[1., 0., 0.], [0.9, 0., 0.], [1.5, 0., 4.],
+///                         [0.8, 0., 0.], [0.7, 0., 0.], [2., 0., 0.]],
+/// };
+/// assert!(mesh.validate().is_ok());
+/// let mut out = vec![[0.0; 3]; 52];
+/// for f in [200.0, 400.0] {
+///     assert_eq!(eval_checked_mesh_table(&mesh, f, &mut out), 0);
+/// }
+/// assert!((out[50][0] - 540.0).abs() < 1e-3);
+/// ```
+pub fn eval_checked_mesh_table(mesh: &FaceDefMesh, f: f64, out: &mut [[f64; 3]]) -> usize {
     let n = mesh.interval_count();
     let Some(z) = mesh.zero_index() else {
-        return Ok(0);
+        return 0;
     };
-    let mut skipped = 0;
     if n == 0 {
-        return Ok(0);
+        return 0;
     }
-    for (m, &idx) in mesh.indices.iter().enumerate() {
+    // The interval and the weights of the decode rule depend on `f` only: work them out once,
+    // in the order `vertex_offset` adds them, so every vertex gets the same bits as there.
+    let weights = interval_weights(&mesh.borders, z, f);
+    let mut skipped = 0;
+    for (d, &idx) in mesh.displacements.chunks_exact(n).zip(&mesh.indices) {
         let Some(slot) = out.get_mut(idx as usize) else {
             skipped += 1;
             continue;
         };
-        let d = &mesh.displacements[m * n..(m + 1) * n];
-        let o = vertex_offset(&mesh.borders, z, d, f);
+        let mut o = [0.0f64; 3];
+        for &(i, w) in &weights {
+            let Some(di) = d.get(i) else { continue };
+            for c in 0..3 {
+                o[c] += w * f64::from(di[c]);
+            }
+        }
         for c in 0..3 {
             slot[c] += o[c];
         }
     }
-    Ok(skipped)
+    skipped
+}
+
+/// The `(interval, weight)` pairs whose weighted displacements sum to a vertex's offset at
+/// `f`, in the order [`vertex_offset`] adds them: `f`'s own interval first, then the whole
+/// intervals between 0 and its anchor border.
+fn interval_weights(borders: &[i32], z: usize, f: f64) -> Vec<(usize, f64)> {
+    // `z < borders.len()` and `borders.len() >= 2` (callers check), so every index below is in
+    // range: `k ≤ len − 2`, `a ≤ k + 1 ≤ len − 1`.
+    let b = |i: usize| f64::from(borders.get(i).copied().unwrap_or(0));
+    let k = interval_of(borders, f);
+    let a = anchor_border(k, z);
+    let mut w = Vec::with_capacity(borders.len());
+    w.push((k, f - b(a)));
+    if a > z {
+        for i in z..a {
+            w.push((i, b(i + 1) - b(i)));
+        }
+    } else {
+        for i in a..z {
+            w.push((i, b(i) - b(i + 1)));
+        }
+    }
+    w
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// The batched evaluation gives exactly the bits of the per-vertex definition.
+        #[test]
+        fn eval_mesh_table_is_vertex_offset_bit_for_bit(
+            steps in proptest::collection::vec(1i32..400, 1..8),
+            zero in 0usize..8,
+            vertices in 1usize..6,
+            seed in any::<u32>(),
+            f in -4000.0f64..4000.0,
+        ) {
+            let zero = zero.min(steps.len());
+            let mut borders = vec![0i32];
+            for s in &steps[..zero] {
+                borders.insert(0, borders[0] - s);
+            }
+            for s in &steps[zero..] {
+                borders.push(borders[borders.len() - 1] + s);
+            }
+            let n = borders.len() - 1;
+            let mut x = seed | 1;
+            let mut rnd = move || {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                (x as f32 / u32::MAX as f32) - 0.5
+            };
+            let displacements: Vec<[f32; 3]> =
+                (0..n * vertices).map(|_| [rnd(), rnd(), rnd()]).collect();
+            let mesh = FaceDefMesh {
+                target: "m".into(),
+                borders: borders.clone(),
+                indices: (0..vertices as u32).map(|i| i * 2).collect(),
+                displacements,
+            };
+            let mut out = vec![[0.0; 3]; 2 * vertices];
+            prop_assert_eq!(eval_mesh_table(&mesh, f, &mut out), Ok(0));
+            let z = mesh.zero_index().unwrap();
+            for m in 0..vertices {
+                let want = vertex_offset(&borders, z, mesh.vertex_displacements(m).unwrap(), f);
+                prop_assert_eq!(out[2 * m].map(f64::to_bits), want.map(f64::to_bits));
+            }
+        }
+    }
+
+    proptest! {
+        /// Unchecked evaluation of any table, malformed ones included, never panics.
+        #[test]
+        fn eval_checked_mesh_table_never_panics(
+            borders in proptest::collection::vec(-3000i32..3000, 0..6),
+            indices in proptest::collection::vec(0u32..12, 0..6),
+            count in 0usize..20,
+            f in -5000.0f64..5000.0,
+            out_len in 0usize..10,
+        ) {
+            let mesh = FaceDefMesh {
+                target: "m".into(),
+                borders,
+                indices,
+                displacements: vec![[0.25, -1.0, 2.0]; count],
+            };
+            let mut out = vec![[0.0; 3]; out_len];
+            let skipped = eval_checked_mesh_table(&mesh, f, &mut out);
+            prop_assert!(skipped <= mesh.indices.len());
+        }
+    }
 }

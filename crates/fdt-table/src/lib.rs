@@ -88,7 +88,7 @@ pub mod ir;
 pub mod transform;
 pub mod validate;
 
-pub use decode::{eval_mesh_table, interval_of, vertex_offset};
+pub use decode::{eval_checked_mesh_table, eval_mesh_table, interval_of, vertex_offset};
 pub use evaluator::Evaluator;
 pub use faps::{ExpressionBlend, FAP_COUNT, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 pub use format::{

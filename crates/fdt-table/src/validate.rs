@@ -154,11 +154,7 @@ impl FaceDefMesh {
                 ),
             ));
         }
-        if let Some(i) = self
-            .displacements
-            .iter()
-            .position(|d| d.iter().any(|c| !c.is_finite()))
-        {
+        if let Some(i) = first_non_finite(&self.displacements) {
             return Err(TableError::new(
                 loc,
                 format!("displacement {i} {:?} is not finite", self.displacements[i]),
@@ -166,6 +162,28 @@ impl FaceDefMesh {
         }
         Ok(())
     }
+}
+
+/// The index of the first displacement with a NaN or infinite component.
+///
+/// Tables are checked on every evaluation by [`crate::eval_mesh_table`], so the common case
+/// (all finite) is a branch-free scan of blocks that the compiler vectorises; only a block
+/// with a bad value is searched element by element.
+fn first_non_finite(displacements: &[[f32; 3]]) -> Option<usize> {
+    const BLOCK: usize = 256;
+    for (b, block) in displacements.chunks(BLOCK).enumerate() {
+        // An f32 is not finite exactly when its exponent bits are all ones.
+        let bad = block.as_flattened().iter().fold(false, |acc, c| {
+            acc | (c.to_bits() & 0x7f80_0000 == 0x7f80_0000)
+        });
+        if bad {
+            let i = block
+                .iter()
+                .position(|d| d.iter().any(|c| !c.is_finite()))?;
+            return Some(b * BLOCK + i);
+        }
+    }
+    None
 }
 
 impl FaceDefTransform {
@@ -183,5 +201,30 @@ impl FaceDefTransform {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_non_finite_finds_the_first_bad_value_in_any_block() {
+        for len in [1usize, 255, 256, 257, 1000] {
+            assert_eq!(first_non_finite(&vec![[1.0, -2.0, 3.5]; len]), None);
+            for bad in [0, len / 2, len - 1] {
+                for c in 0..3 {
+                    for v in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+                        let mut d = vec![[0.5f32; 3]; len];
+                        d[bad][c] = v;
+                        if bad + 1 < len {
+                            d[len - 1][2] = f32::NAN;
+                        }
+                        assert_eq!(first_non_finite(&d), Some(bad), "len {len}, at {bad}");
+                    }
+                }
+            }
+        }
+        assert_eq!(first_non_finite(&[[f32::MAX, f32::MIN, 0.0]]), None);
     }
 }

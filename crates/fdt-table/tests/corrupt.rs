@@ -2,10 +2,9 @@
 
 mod common;
 
-use common::{
-    Raw, assemble, fix_header_crc, fix_table_crc, put_u32, sample_bytes, split, with_section,
-};
+use common::{sample_bytes, with_section};
 use fdt_table::{FdtError, read_fdt, read_fdt_header};
+use fdt_testkit::fdt_layout::{Raw, assemble, fix_header_crc, fix_table_crc, put_u32, split};
 use proptest::prelude::*;
 
 /// Reads `bytes`, which must fail; returns the message.

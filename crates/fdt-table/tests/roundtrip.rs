@@ -3,11 +3,12 @@
 
 mod common;
 
-use common::{assemble, sample_bytes, sample_meta, sample_tables, split};
+use common::{sample_bytes, sample_meta, sample_tables};
 use fdt_table::{
     FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, FdtMeta, TransformField, read_fdt,
     read_fdt_header, write_fdt,
 };
+use fdt_testkit::fdt_layout::{assemble, split};
 use proptest::prelude::*;
 
 const NAMES: &[&str] = &[

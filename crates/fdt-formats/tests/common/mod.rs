@@ -9,6 +9,7 @@ use fdt_scene::{
     Polygons, Scene, Texture, TextureId, TransformFields,
 };
 use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField};
+use fdt_testkit::tables::{mesh_table, rotation_table, worked_example};
 use glam::{DVec2, DVec3};
 use std::path::PathBuf;
 
@@ -214,34 +215,21 @@ pub fn small_scene() -> Scene {
 pub fn small_tables() -> FaceDefTables {
     FaceDefTables {
         tables: vec![
-            FapTable {
-                fap_id: 1,
-                high_level_select: 3,
-                meshes: vec![FaceDefMesh {
+            mesh_table(
+                1,
+                3,
+                vec![FaceDefMesh {
                     target: "Skin".into(),
                     borders: vec![0, 63],
                     indices: vec![0, 1],
                     displacements: vec![[0.001, 0.0, 0.0], [-0.001, 0.0, 0.0]],
                 }],
-                transforms: vec![],
-            },
-            FapTable {
-                fap_id: 3,
-                high_level_select: 1,
-                meshes: vec![
-                    FaceDefMesh {
-                        target: "Skin".into(),
-                        borders: vec![-1000, 0, 500, 1000],
-                        indices: vec![0, 1],
-                        displacements: vec![
-                            [1.0, 0.0, 0.0],
-                            [0.9, 0.0, 0.0],
-                            [1.5, 0.0, 4.0],
-                            [0.8, 0.0, 0.0],
-                            [0.7, 0.0, 0.0],
-                            [2.0, 0.0, 0.0],
-                        ],
-                    },
+            ),
+            mesh_table(
+                3,
+                1,
+                vec![
+                    worked_example("Skin", [0, 1]),
                     FaceDefMesh {
                         target: "mesh#2".into(),
                         borders: vec![0, 1024],
@@ -249,32 +237,9 @@ pub fn small_tables() -> FaceDefTables {
                         displacements: vec![[0.1, -0.000_123_45, 1e-7]],
                     },
                 ],
-                transforms: vec![],
-            },
-            FapTable {
-                fap_id: 23,
-                high_level_select: 1,
-                meshes: vec![],
-                transforms: vec![FaceDefTransform {
-                    target: "LeftEye".into(),
-                    field: TransformField::Rotation,
-                    rotation: [0.0, 1.0, 0.0, 1e-5],
-                    scale: [1.0, 1.0, 1.0],
-                    translation: [0.0, 0.0, 0.0],
-                }],
-            },
-            FapTable {
-                fap_id: 24,
-                high_level_select: 1,
-                meshes: vec![],
-                transforms: vec![FaceDefTransform {
-                    target: "RightEyePivot".into(),
-                    field: TransformField::Rotation,
-                    rotation: [0.0, 1.0, 0.0, 1e-5],
-                    scale: [1.0, 1.0, 1.0],
-                    translation: [0.0, 0.0, 0.0],
-                }],
-            },
+            ),
+            rotation_table(23, "LeftEye"),
+            rotation_table(24, "RightEyePivot"),
             FapTable {
                 fap_id: 27,
                 high_level_select: 1,

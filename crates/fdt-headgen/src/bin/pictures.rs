@@ -36,7 +36,8 @@ fn main() -> ExitCode {
     }
     for (name, png) in files {
         let path = out.join(name);
-        if let Err(e) = std::fs::write(&path, png) {
+        // Whole or not at all: an interrupted run must not leave a truncated picture.
+        if let Err(e) = fdt_headgen::atomic::write_atomic(&path, &png) {
             eprintln!("error: cannot write {}: {e}", path.display());
             return ExitCode::from(2);
         }

@@ -468,6 +468,10 @@ pub struct Node {
     /// The fields written in the body, in order (defaults are not filled in; see
     /// [`Document::field`]).
     pub fields: Vec<Field>,
+    /// Fields written in the body whose value did not parse (an error was reported for each);
+    /// they are not in `fields`, and what depends on them (indices into a failed `point`) is
+    /// not checked again.
+    pub failed_fields: Vec<String>,
     /// When the type is a PROTO or EXTERNPROTO: which one, and its expansion.
     pub proto: Option<ProtoInstance>,
     /// For nodes that are part of a PROTO body (templates, not part of the scene): the index of
@@ -484,6 +488,11 @@ impl Node {
     /// The value written for this field.
     pub fn value(&self, name: &str) -> Option<&FieldValue> {
         self.field(name).map(|f| &f.value)
+    }
+
+    /// Whether this field was written with a value that did not parse.
+    pub fn field_failed(&self, name: &str) -> bool {
+        self.failed_fields.iter().any(|f| f == name)
     }
 }
 

@@ -671,6 +671,7 @@ impl<'a> Parser<'a> {
         let is_script = matches!(spec, Spec::Builtin(s) if s.name == "Script");
         self.depth += 1;
         let mut fields: Vec<Field> = Vec::new();
+        let mut failed_fields: Vec<String> = Vec::new();
         let end;
         loop {
             let t = self.lx.peek();
@@ -703,7 +704,7 @@ impl<'a> Parser<'a> {
                         continue;
                     }
                     self.lx.next_token();
-                    self.field(spec, &type_name, t, &mut fields);
+                    self.field(spec, &type_name, t, &mut fields, &mut failed_fields);
                 }
                 _ => {
                     self.lx.next_token();
@@ -735,6 +736,7 @@ impl<'a> Parser<'a> {
             def_span,
             span: self.span(start, end),
             fields,
+            failed_fields,
             proto: None,
             template_of: self.template_of,
         };
@@ -797,7 +799,15 @@ impl<'a> Parser<'a> {
     }
 
     /// One `name value` or `name IS name` element of a node body; `name` is consumed.
-    fn field(&mut self, spec: Spec, type_name: &str, name: Token, fields: &mut Vec<Field>) {
+    /// A field whose value fails to parse is recorded in `failed` (its error is reported here).
+    fn field(
+        &mut self,
+        spec: Spec,
+        type_name: &str,
+        name: Token,
+        fields: &mut Vec<Field>,
+        failed: &mut Vec<String>,
+    ) {
         let fname = self.lx.text(name);
         let decl = self.spec_decl(spec, fname);
         let nt = self.lx.peek();
@@ -812,6 +822,9 @@ impl<'a> Parser<'a> {
                 match self.value(ty, spec, fname, type_name) {
                     Some(v) => v,
                     None => {
+                        // A value given earlier is dropped too: the file meant this one.
+                        fields.retain(|f| f.name != fname);
+                        failed.push(fname.to_string());
                         self.recover_in_node(spec);
                         return;
                     }

@@ -714,6 +714,9 @@ impl Builder<'_, '_> {
             }
         }
         let (positions, coord_name) = match sub("coord", "Coordinate") {
+            // Its error is reported; checking `coordIndex` against the half-read points would
+            // only add knock-on "out of range" errors.
+            Some((c, _)) if c.field_failed("point") => return None,
             Some((c, name)) => (
                 d.field(c, "point")
                     .and_then(FieldValue::as_vec3s)
@@ -746,6 +749,9 @@ impl Builder<'_, '_> {
                     .with_note("they are kept as written but give no triangles"),
             );
         }
+        let tex_failed =
+            sub("texCoord", "TextureCoordinate").is_some_and(|(n, _)| n.field_failed("point"));
+        let normals_failed = sub("normal", "Normal").is_some_and(|(n, _)| n.field_failed("vector"));
         let tex_coords: Vec<DVec2> = sub("texCoord", "TextureCoordinate")
             .and_then(|(n, _)| {
                 d.field(n, "point")
@@ -760,19 +766,24 @@ impl Builder<'_, '_> {
                     .map(<[DVec3]>::to_vec)
             })
             .unwrap_or_default();
-        let tex_coord_index = self.corner_index(
-            ctx,
-            ifs,
-            "texCoordIndex",
-            tex_coords.len(),
-            "texture coordinates",
-            &polygons,
-        );
+        // Indices into a list that failed to parse are not checked (see `point` above).
+        let tex_coord_index = if tex_failed {
+            None
+        } else {
+            self.corner_index(
+                ctx,
+                ifs,
+                "texCoordIndex",
+                tex_coords.len(),
+                "texture coordinates",
+                &polygons,
+            )
+        };
         let normal_per_vertex = d
             .field(ifs, "normalPerVertex")
             .and_then(FieldValue::as_bool)
             .unwrap_or(true);
-        let normal_index = if normal_per_vertex {
+        let normal_index = if normal_per_vertex && !normals_failed {
             self.corner_index(ctx, ifs, "normalIndex", normals.len(), "normals", &polygons)
         } else {
             None
@@ -883,5 +894,49 @@ fn material(doc: &Document, n: &ast::Node, name: Option<String>) -> Material {
         ambient_intensity: f1("ambientIntensity", d.ambient_intensity),
         shininess: f1("shininess", d.shininess),
         transparency: f1("transparency", d.transparency),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use fdt_diag::SourceMap;
+
+    /// Parses and converts `text`; returns the codes of every diagnostic, in order.
+    fn codes(text: &str) -> Vec<String> {
+        let mut sources = SourceMap::new();
+        let file = sources.add("t.wrl", text);
+        let (doc, mut diags) = crate::vrml::parse(text, file);
+        let (_, more) = crate::vrml::to_scene(&doc, text);
+        diags.extend(more);
+        diags.iter().filter_map(|d| d.code.clone()).collect()
+    }
+
+    #[test]
+    fn a_failed_point_field_gives_one_error_not_index_errors() {
+        let text = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n  coord Coordinate { point [ 0 0 0, 1 0 0, 1 1 oops, 0 1 0 ] }\n  coordIndex [ 0 1 2 -1, 0 2 3 -1 ]\n} }\n";
+        assert_eq!(codes(text), ["vrml::type"]);
+    }
+
+    #[test]
+    fn a_failed_texture_point_field_does_not_cascade() {
+        let text = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n  coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n  coordIndex [ 0 1 2 -1 ]\n  texCoord TextureCoordinate { point [ 0 0, 1 x ] }\n  texCoordIndex [ 0 1 1 -1 ]\n} }\n";
+        assert_eq!(codes(text), ["vrml::type"]);
+    }
+
+    #[test]
+    fn indices_past_a_good_point_list_are_still_errors() {
+        let text = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n  coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] }\n  coordIndex [ 0 1 7 -1 ]\n} }\n";
+        assert_eq!(codes(text), ["vrml::index-range"]);
+    }
+
+    #[test]
+    fn a_failed_value_replaces_an_earlier_good_one() {
+        // The file meant the second `point`: the first must not be used silently.
+        let text = "#VRML V2.0 utf8\nShape { geometry IndexedFaceSet {\n  coord Coordinate { point [ 0 0 0, 1 0 0, 0 1 0 ] point [ 0 0 bad ] }\n  coordIndex [ 0 1 2 -1 ]\n} }\n";
+        let mut sources = SourceMap::new();
+        let file = sources.add("t.wrl", text);
+        let (doc, _) = crate::vrml::parse(text, file);
+        let (scene, _) = crate::vrml::to_scene(&doc, text);
+        assert!(scene.meshes.is_empty());
     }
 }

@@ -1,0 +1,313 @@
+//! `fdt-build report` and `--report`: the test model with known defects is caught (each defect
+//! named, exit codes follow the gate), the JSON is versioned and snapshotted, the HTML page is
+//! self-contained and opens in headless Chromium without console errors.
+
+use assert_cmd::Command;
+use fdt_testkit::chromium;
+use fdt_testkit::tool::{self, CHROMIUM};
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn bin() -> Command {
+    Command::cargo_bin("fdt-build").expect("the binary is built")
+}
+
+fn small_head() -> (PathBuf, PathBuf) {
+    let r = root();
+    (
+        r.join("tests/heads/small-head.wrl"),
+        r.join("tests/heads/small-head.toml"),
+    )
+}
+
+/// The MediaPipe face with the defects of `tests/report/mediapipe-defects.toml`.
+fn defects() -> (PathBuf, PathBuf) {
+    let r = root();
+    (
+        r.join("models/mediapipe-face/mediapipe-face.obj"),
+        r.join("tests/report/mediapipe-defects.toml"),
+    )
+}
+
+fn report(model: &Path, sem: &Path, extra: &[&str]) -> std::process::Output {
+    bin()
+        .arg("report")
+        .arg(model)
+        .arg(sem)
+        .args(extra)
+        .output()
+        .expect("runs")
+}
+
+fn json_of(o: &std::process::Output) -> serde_json::Value {
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "the report is not JSON ({e}); stderr:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })
+}
+
+fn findings<'a>(doc: &'a serde_json::Value, check: &str) -> Vec<&'a serde_json::Value> {
+    doc["findings"]
+        .as_array()
+        .expect("findings")
+        .iter()
+        .filter(|f| f["check"] == check)
+        .collect()
+}
+
+#[test]
+fn the_defective_model_names_each_defect_and_fails() {
+    let (m, s) = defects();
+    let o = report(&m, &s, &["-o", "-", "-q"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "a leak is an error: {stderr}");
+    let doc = json_of(&o);
+    assert_eq!(doc["schema"], "fdt-build-report/1");
+
+    // 1. The missing feature point.
+    let missing = findings(&doc, "missing-fp");
+    assert!(
+        missing.iter().any(|f| f["message"]
+            .as_str()
+            .unwrap()
+            .contains("feature point 11.1")),
+        "{missing:?}"
+    );
+    assert_eq!(doc["model"]["feature_points"]["missing"][0], "11.1");
+
+    // 2. The lower-lip FAP that drags the upper inner lip.
+    let leaks = findings(&doc, "leakage");
+    let leak = leaks
+        .iter()
+        .find(|f| f["fap"] == 5)
+        .unwrap_or_else(|| panic!("FAP 5's leak is not reported: {leaks:?}"));
+    assert_eq!(leak["severity"], "error");
+    assert!(
+        leak["message"]
+            .as_str()
+            .unwrap()
+            .contains("upper inner lip"),
+        "{leak}"
+    );
+    let fap5 = &doc["faps"][2];
+    assert_eq!(fap5["fap"], 5);
+    assert!(
+        fap5["checks"]["leakage"]["vertices"]["count"]
+            .as_u64()
+            .unwrap()
+            > 0
+    );
+
+    // 3. The cheek lifted far beyond its range folds triangles over.
+    let flips = findings(&doc, "flips");
+    assert!(flips.iter().any(|f| f["fap"] == 41), "{flips:?}");
+    let fap41 = doc["faps"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["fap"] == 41)
+        .unwrap();
+    assert!(fap41["checks"]["flips"]["high"].as_u64().unwrap() > 0);
+
+    // The failed error-level checks are printed even under -q.
+    assert!(stderr.contains("error[report::leakage]: FAP 5"), "{stderr}");
+
+    // The findings, for review (numbers change when the modelers do: re-accept then).
+    let summary: Vec<String> = doc["findings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            format!(
+                "{} {} {}",
+                f["severity"].as_str().unwrap(),
+                f["check"].as_str().unwrap(),
+                f["message"].as_str().unwrap()
+            )
+        })
+        .collect();
+    insta::assert_snapshot!("defects_findings", summary.join("\n"));
+}
+
+#[test]
+fn gating_follows_the_levels_and_deny_warnings() {
+    let (m, s) = defects();
+    // With the error-level checks allowed, only warnings remain: the run passes ...
+    let allow = [
+        "--allow",
+        "leakage",
+        "--allow",
+        "locality",
+        "--allow",
+        "fp-accuracy",
+    ];
+    let mut args = vec!["-o", "-", "-q"];
+    args.extend(allow);
+    let o = report(&m, &s, &args);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let doc = json_of(&o);
+    let leak = findings(&doc, "leakage");
+    assert!(leak.iter().all(|f| f["severity"] == "note"), "{leak:?}");
+    // ... until warnings are denied: the missing FP fails it.
+    args.extend(["--deny", "warnings"]);
+    let o = report(&m, &s, &args);
+    assert_eq!(o.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains("error[report::missing-fp]: feature point 11.1"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn unknown_checks_and_formats_are_usage_errors() {
+    let (m, s) = small_head();
+    let o = report(&m, &s, &["-o", "-", "--deny", "leakge"]);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("did you mean `leakage`"), "{stderr}");
+    let o = report(&m, &s, &["-o", "-", "--format", "pdf"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = report(&m, &s, &["-o", "-", "--max-fp-error", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+/// Every `src="…"`, `href="…"` and `url(…)` of a page.
+fn references(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for key in ["src=\"", "href=\"", "src='", "href='", "url("] {
+        let mut rest = html;
+        while let Some(i) = rest.find(key) {
+            rest = &rest[i + key.len()..];
+            let end = rest.find(['"', '\'', ')']).unwrap_or(rest.len());
+            out.push(rest[..end].to_string());
+        }
+    }
+    out
+}
+
+/// The small head's HTML report, built beside a normal build with `--report`.
+fn small_head_html(dir: &Path) -> PathBuf {
+    let (m, s) = small_head();
+    let fdt = dir.join("head.fdt");
+    let html = dir.join("head.report.html");
+    let o = bin()
+        .arg(&m)
+        .arg(&s)
+        .arg("-o")
+        .arg(&fdt)
+        .arg("--report")
+        .arg(&html)
+        .args(["-q", "--allow", "fp-accuracy", "--allow", "locality"])
+        .args(["--allow", "leakage"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(fdt.is_file(), "the build's own output is written too");
+    html
+}
+
+#[test]
+fn the_html_report_is_self_contained() {
+    let dir = tempfile::tempdir().unwrap();
+    let page = std::fs::read_to_string(small_head_html(dir.path())).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>"));
+    let refs = references(&page);
+    assert!(
+        refs.iter()
+            .filter(|r| r.starts_with("data:image/png"))
+            .count()
+            > 40,
+        "the heat maps are embedded"
+    );
+    for r in &refs {
+        // Base64 may hold `//`; anything that is not a data: URI must be a fragment.
+        if r.starts_with("data:") {
+            continue;
+        }
+        assert!(r.starts_with('#'), "external reference `{r}`");
+        assert!(!r.contains("//"), "URL `{r}`");
+    }
+    for bad in ["http:", "https:", "<script", "<link", "@import"] {
+        assert!(!page.contains(bad), "the page contains `{bad}`");
+    }
+    assert!(page.len() < 5_000_000, "{} bytes", page.len());
+}
+
+#[test]
+fn a_json_report_beside_a_build_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let (m, s) = small_head();
+    let out = dir.path().join("head.json");
+    let rep = dir.path().join("head.report.json");
+    let o = bin()
+        .arg(&m)
+        .arg(&s)
+        .arg("-o")
+        .arg(&out)
+        .arg("--report")
+        .arg(&rep)
+        .arg("-q")
+        .args(["--allow", "fp-accuracy", "--allow", "locality"])
+        .args(["--allow", "leakage"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let text = std::fs::read_to_string(&rep).unwrap();
+    let r = fdt_report::from_json(&text).expect("a versioned report");
+    assert_eq!(r.faps.len(), 66);
+    assert_eq!(r.faps[0].fap, 3);
+    assert_eq!(r.high_level.len(), 20);
+    assert!(r.summary.implemented > 0);
+}
+
+/// Opens the small head's report in headless Chromium: no console error, and a screenshot
+/// whose pixels vary (not a blank page).
+#[test]
+fn the_html_report_opens_in_headless_chromium() {
+    if !tool::require(&CHROMIUM, "opening the HTML report") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let page = small_head_html(dir.path());
+    let run = chromium::open_page(&page, dir.path(), 1200, 1600);
+    let console = run.console_messages();
+    assert!(
+        console.is_empty(),
+        "console messages from the report: {console:#?}"
+    );
+    let bytes = run
+        .screenshot
+        .unwrap_or_else(|e| panic!("{e}; chromium said:\n{}", run.log));
+    let decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut reader = decoder.read_info().expect("a PNG screenshot");
+    let mut buf = vec![0; reader.output_buffer_size().expect("size")];
+    let info = reader.next_frame(&mut buf).expect("decodes");
+    let px = info.color_type.samples();
+    let colours: std::collections::BTreeSet<&[u8]> = buf[..info.buffer_size()].chunks(px).collect();
+    assert!(
+        colours.len() > 200,
+        "the screenshot has only {} colours: blank?",
+        colours.len()
+    );
+}

@@ -1,0 +1,531 @@
+//! Fold guard: weights whose gradient never turns a triangle over.
+//!
+//! A group of vertices that moves by `w_i · D` (a weight times one displacement vector, as
+//! translations and, in the frontal plane, slides do) keeps a triangle's orientation exactly
+//! when `1 + D·∇w > 0`, where `∇w` is the gradient of the weights interpolated linearly over the
+//! triangle, taken in the triangle's own plane: with edges `e1, e2`, normal `n` and the moved
+//! edges `e_k + Δw_k D`, the cross term `D × D` vanishes and
+//! `n · n' = |n|² (1 + D·∇w)`. The condition is linear in the weights, so it can be enforced by
+//! projection: every triangle whose compression `−D·∇w` exceeds [`MAX_COMPRESSION`] at either end
+//! of the FAP's range has its free weights moved (least norm) onto the limit, all triangles at
+//! once (Jacobi, so the result does not depend on the triangle order and a symmetric mesh keeps
+//! symmetric weights), until none exceeds it. The FP keeps weight 1 and vertices outside the
+//! region keep 0, so the falloff stretches inside the region wherever the region is short along
+//! `D`.
+
+use glam::DVec3;
+use std::collections::BTreeSet;
+
+/// The largest compression `−D·∇w` a triangle may get at a range end (1 would be the fold).
+/// Below 1 by a margin so that FAPs combined in visemes and expressions, and the depth that
+/// slides add, stay clear of the fold too.
+pub const MAX_COMPRESSION: f64 = 0.35;
+
+/// Most projection rounds.
+pub const MAX_ROUNDS: usize = 2000;
+
+/// A triangle's weight-gradient basis: `∇w = Σ w_i c_i` in the triangle's plane.
+fn gradient_basis(a: DVec3, b: DVec3, c: DVec3) -> Option<[DVec3; 3]> {
+    let (e1, e2) = (b - a, c - a);
+    let n = e1.cross(e2);
+    let nn = n.length_squared();
+    let scale = e1.length_squared().max(e2.length_squared());
+    if nn.is_nan() || nn <= 1e-18 * scale * scale || !nn.is_finite() {
+        return None;
+    }
+    let c1 = e2.cross(n) / nn;
+    let c2 = n.cross(e1) / nn;
+    Some([-(c1 + c2), c1, c2])
+}
+
+/// The worst compression `−D·∇w` over the triangles of `g` (those not in `skip`) for each `D`.
+pub fn worst_compression(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    weights: &[f64],
+    displacements: &[DVec3],
+    skip: &BTreeSet<u32>,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (t, tri) in triangles.iter().enumerate() {
+        if skip.contains(&(t as u32)) {
+            continue;
+        }
+        let [i, j, k] = tri.map(|v| v as usize);
+        let (Some(wi), Some(wj), Some(wk)) = (weights.get(i), weights.get(j), weights.get(k))
+        else {
+            continue;
+        };
+        if *wi == 0.0 && *wj == 0.0 && *wk == 0.0 {
+            continue;
+        }
+        let (Some(a), Some(b), Some(c)) = (positions.get(i), positions.get(j), positions.get(k))
+        else {
+            continue;
+        };
+        let Some(c) = gradient_basis(*a, *b, *c) else {
+            continue;
+        };
+        let grad = c[0] * *wi + c[1] * *wj + c[2] * *wk;
+        for d in displacements {
+            worst = worst.max(-d.dot(grad));
+        }
+    }
+    worst
+}
+
+/// Lowers the weight gradients of one mesh's group until no triangle's compression exceeds
+/// `limit` for any of `displacements` (vectors in the frame of `positions`: the group's
+/// displacement at weight 1 at each end of the range). `weights` holds every vertex of the
+/// mesh (0 outside the group);
+/// `free` says which may change (the group's members but the FP); `skip` are triangles that
+/// are not skin (those closing an opening). Returns the worst compression left.
+pub fn limit_weights(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    weights: &mut [f64],
+    free: &[bool],
+    displacements: &[DVec3],
+    skip: &BTreeSet<u32>,
+    limit: f64,
+) -> f64 {
+    // The triangles that touch a free vertex, with their gradient basis.
+    let tris: Vec<([usize; 3], [DVec3; 3])> = triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| !skip.contains(&(*t as u32)))
+        .filter_map(|(_, tri)| {
+            let idx = tri.map(|v| v as usize);
+            if idx
+                .iter()
+                .any(|&i| i >= weights.len() || i >= free.len() || i >= positions.len())
+            {
+                return None;
+            }
+            if !idx.iter().any(|&i| free[i]) {
+                return None;
+            }
+            let c = gradient_basis(positions[idx[0]], positions[idx[1]], positions[idx[2]])?;
+            Some((idx, c))
+        })
+        .collect();
+    // Project onto a slightly stricter limit so that the rounds converge from inside.
+    let target = limit * 0.98;
+    let mut acc = vec![0.0f64; weights.len()];
+    let mut cnt = vec![0u32; weights.len()];
+    for _ in 0..MAX_ROUNDS {
+        let mut violated = false;
+        for (idx, c) in &tris {
+            for d in displacements {
+                let s = c.map(|ci| d.dot(ci));
+                let val: f64 = (0..3).map(|k| weights[idx[k]] * s[k]).sum();
+                if val >= -limit {
+                    continue;
+                }
+                violated = true;
+                let need = -target - val;
+                let denom: f64 = (0..3).filter(|&k| free[idx[k]]).map(|k| s[k] * s[k]).sum();
+                if denom <= 0.0 {
+                    continue;
+                }
+                for k in 0..3 {
+                    if free[idx[k]] {
+                        acc[idx[k]] += need * s[k] / denom;
+                        cnt[idx[k]] += 1;
+                    }
+                }
+            }
+        }
+        if !violated {
+            break;
+        }
+        for i in 0..weights.len() {
+            if cnt[i] > 0 {
+                weights[i] = (weights[i] + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
+                acc[i] = 0.0;
+                cnt[i] = 0;
+            }
+        }
+    }
+    worst_compression(positions, triangles, weights, displacements, skip)
+}
+
+/// The normal of a moved triangle must stay within this cosine of its neutral normal (a
+/// little short of the fold at 0, for combined FAPs).
+pub const MIN_NORMAL_COSINE: f64 = 0.7;
+
+/// Blend steps per round of [`blend_until_unfolded`].
+const BLEND_STEP: f64 = 0.25;
+
+/// Makes a group's displacement paths fold-free by blending vertices towards a fold-free
+/// fallback.
+///
+/// `ids` are the group's vertices of the mesh (`positions`, `triangles`), `paths[i][k]` the
+/// displacement (in the frame of `positions`) of
+/// `ids[i]` at border `k`, `safe[i]` a fallback known not to fold (a common displacement vector
+/// times the vertex's weight, which the weight guard cleared). Wherever a triangle's normal at
+/// some border turns further than [`MIN_NORMAL_COSINE`] allows, its vertices that are not
+/// `fixed` move a step towards their fallback, at every border alike so each path stays one
+/// path; rounds repeat until no triangle does. Returns how many vertices were blended.
+pub fn blend_until_unfolded(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    fixed: &[bool],
+    paths: &mut [Vec<DVec3>],
+    safe: &[Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+) -> usize {
+    blend_on_surface(positions, triangles, ids, fixed, paths, safe, skip, None)
+}
+
+/// The moved corners of triangle `t` at border `k`.
+fn moved(
+    positions: &[DVec3],
+    row: &[usize],
+    paths: &[Vec<DVec3>],
+    t: &[usize; 3],
+    k: usize,
+) -> [DVec3; 3] {
+    t.map(|v| {
+        positions[v]
+            + row
+                .get(v)
+                .and_then(|r| paths.get(*r))
+                .and_then(|p| p.get(k))
+                .copied()
+                .unwrap_or(DVec3::ZERO)
+    })
+}
+
+/// The cosine of the angle between a triangle's neutral normal and its normal at border `k`.
+fn turn(positions: &[DVec3], row: &[usize], paths: &[Vec<DVec3>], t: &[usize; 3], k: usize) -> f64 {
+    let p0 = t.map(|v| positions[v]);
+    let p1 = moved(positions, row, paths, t, k);
+    let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+    let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+    let len = n0.length() * n1.length();
+    if len == 0.0 { 1.0 } else { n0.dot(n1) / len }
+}
+
+/// [`blend_until_unfolded`] that keeps the blend on a surface where it can.
+///
+/// With `project` (`project(row, displacement)` returns the displacement of `ids[row]` moved
+/// to the nearest point of the neutral surface) a vertex blends in two stages, λ ∈ [0, 2]:
+/// up to 1 towards its fallback projected onto the surface (it slides along the skin), and
+/// beyond 1, only where the projected fallback still turns a triangle, off the surface towards
+/// the fallback itself. Vertices of a triangle that stays turned over even there go back to
+/// the surface: leaving it bought nothing. Without `project` this is [`blend_until_unfolded`].
+/// Returns how many vertices were blended.
+#[allow(clippy::too_many_arguments)]
+pub fn blend_on_surface(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    fixed: &[bool],
+    paths: &mut [Vec<DVec3>],
+    safe: &[Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+    project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
+) -> usize {
+    let top = if project.is_some() { 2.0 } else { 1.0 };
+    let project = |r: usize, d: DVec3| project.map_or(d, |p| p(r, d));
+    let n = positions.len();
+    let mut row = vec![usize::MAX; n];
+    for (r, &v) in ids.iter().enumerate() {
+        if let Some(x) = row.get_mut(v as usize) {
+            *x = r;
+        }
+    }
+    let tris: Vec<[usize; 3]> = triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| !skip.contains(&(*t as u32)))
+        .map(|(_, t)| t.map(|v| v as usize))
+        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| row[v] != usize::MAX))
+        .collect();
+    let borders = paths.first().map_or(0, Vec::len);
+    let original: Vec<Vec<DVec3>> = paths.to_vec();
+    let on_surface: Vec<Vec<DVec3>> = safe
+        .iter()
+        .enumerate()
+        .map(|(r, s)| s.iter().map(|d| project(r, *d)).collect())
+        .collect();
+    let mut lambda = vec![0.0f64; ids.len()];
+    let rounds = (top / BLEND_STEP).ceil() as usize + 1;
+    for _ in 0..rounds {
+        let mut bump = vec![false; ids.len()];
+        for t in &tris {
+            if (0..borders).any(|k| turn(positions, &row, paths, t, k) < MIN_NORMAL_COSINE) {
+                for &v in t {
+                    let r = row[v];
+                    if r != usize::MAX && !fixed[r] && lambda[r] < top {
+                        bump[r] = true;
+                    }
+                }
+            }
+        }
+        if !bump.iter().any(|b| *b) {
+            break;
+        }
+        for r in 0..ids.len() {
+            if !bump[r] {
+                continue;
+            }
+            lambda[r] = (lambda[r] + BLEND_STEP).min(top);
+            let l = lambda[r];
+            let (Some(o), Some(s), Some(p)) = (original.get(r), safe.get(r), on_surface.get(r))
+            else {
+                continue;
+            };
+            for (k, d) in paths[r].iter_mut().enumerate() {
+                if let (Some(a), Some(b), Some(c)) = (o.get(k), s.get(k), p.get(k)) {
+                    *d = if l <= 1.0 {
+                        project(r, a.lerp(*b, l))
+                    } else {
+                        c.lerp(*b, l - 1.0)
+                    };
+                }
+            }
+        }
+    }
+    let mut back = vec![false; ids.len()];
+    for t in &tris {
+        if (0..borders).any(|k| turn(positions, &row, paths, t, k) <= 0.0) {
+            for &v in t {
+                let r = row[v];
+                if r != usize::MAX && lambda[r] > 1.0 {
+                    back[r] = true;
+                }
+            }
+        }
+    }
+    for r in 0..ids.len() {
+        if back[r]
+            && let (Some(p), Some(c)) = (paths.get_mut(r), on_surface.get(r))
+        {
+            p.clone_from(c);
+            lambda[r] = 1.0;
+        }
+    }
+    lambda.iter().filter(|l| **l > 0.0).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn gradient_basis_reproduces_a_linear_field() {
+        let (a, b, c) = (
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.0),
+        );
+        let basis = gradient_basis(a, b, c).unwrap();
+        // w = 0.5 x + 2 y at the corners: 0, 1, 2.
+        let g = basis[0] * 0.0 + basis[1] * 1.0 + basis[2] * 2.0;
+        assert!((g - DVec3::new(0.5, 2.0, 0.0)).length() < 1e-12, "{g}");
+        assert!(gradient_basis(a, a, c).is_none());
+    }
+
+    /// A strip of `n` columns and 2 rows at x = 0..1, triangulated.
+    fn strip(n: usize) -> (Vec<DVec3>, Vec<[u32; 3]>) {
+        let mut p = Vec::new();
+        for y in [0.0, 0.1] {
+            for i in 0..n {
+                p.push(DVec3::new(i as f64 / (n - 1) as f64, y, 0.0));
+            }
+        }
+        let mut t = Vec::new();
+        for i in 0..n as u32 - 1 {
+            let (a, b, c, d) = (i, i + 1, i + n as u32, i + 1 + n as u32);
+            t.push([a, b, d]);
+            t.push([a, d, c]);
+        }
+        (p, t)
+    }
+
+    fn flips(p: &[DVec3], t: &[[u32; 3]], w: &[f64], d: DVec3) -> usize {
+        t.iter()
+            .filter(|tri| {
+                let [a, b, c] = tri.map(|v| v as usize);
+                let n0 = (p[b] - p[a]).cross(p[c] - p[a]);
+                let q = |i: usize| p[i] + d * w[i];
+                let n1 = (q(b) - q(a)).cross(q(c) - q(a));
+                n0.dot(n1) <= 0.0
+            })
+            .count()
+    }
+
+    #[test]
+    fn limited_weights_fold_nothing_and_keep_the_fp_and_the_outside() {
+        let n = 21;
+        let (p, t) = strip(n);
+        // The FP column at x = 0 (weight 1), the last column outside the region (0), the
+        // paper's quadratic in between: steepest at the FP.
+        let mut w: Vec<f64> = p.iter().map(|q| (1.0 - q.x).powi(2)).collect();
+        let free: Vec<bool> = p.iter().map(|q| q.x > 0.0 && q.x < 1.0).collect();
+        for (x, q) in w.iter_mut().zip(&p) {
+            if q.x >= 1.0 {
+                *x = 0.0;
+            }
+        }
+        // The FP pushed towards the bound by 0.6 and pulled back by 0.6: the quadratic's slope
+        // at the FP is 2, a compression of 1.2; a linear falloff would give 0.6.
+        let ds = [DVec3::new(0.6, 0.0, 0.0), DVec3::new(-0.6, 0.0, 0.0)];
+        let limit = 0.9;
+        let none = BTreeSet::new();
+        assert!(worst_compression(&p, &t, &w, &ds, &none) > 1.0);
+        assert!(flips(&p, &t, &w, ds[0]) > 0, "the quadratic folds");
+        let left = limit_weights(&p, &t, &mut w, &free, &ds, &none, limit);
+        assert!(left <= limit + 1e-9, "{left}");
+        for d in ds {
+            assert_eq!(flips(&p, &t, &w, d), 0);
+        }
+        for (i, q) in p.iter().enumerate() {
+            if q.x == 0.0 {
+                assert_eq!(w[i], 1.0);
+            }
+            if q.x >= 1.0 {
+                assert_eq!(w[i], 0.0);
+            }
+        }
+        // The falloff is stretched, not flattened: weights still fall from the FP to the bound.
+        assert!(w[n / 2] > 0.0 && w[n / 2] < 1.0, "{}", w[n / 2]);
+    }
+
+    #[test]
+    fn an_infeasible_group_reports_what_is_left() {
+        // The bound is closer to the FP than the FP travels: no weights can avoid the fold.
+        let (p, t) = strip(5);
+        let mut w: Vec<f64> = p.iter().map(|q| 1.0 - q.x).collect();
+        let free: Vec<bool> = p.iter().map(|q| q.x > 0.0 && q.x < 1.0).collect();
+        let ds = [DVec3::new(2.0, 0.0, 0.0)];
+        let left = limit_weights(
+            &p,
+            &t,
+            &mut w,
+            &free,
+            &ds,
+            &BTreeSet::new(),
+            MAX_COMPRESSION,
+        );
+        assert!(left > MAX_COMPRESSION, "{left}");
+        assert!(w.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x)));
+    }
+
+    #[test]
+    fn blending_towards_the_fallback_unfolds_a_path() {
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        // Column 0 is the FP (fixed); the safe paths are w·D with a gentle linear weight.
+        let fixed: Vec<bool> = p.iter().map(|q| q.x == 0.0).collect();
+        let d = DVec3::new(0.3, 0.0, 0.0);
+        let safe: Vec<Vec<DVec3>> = p
+            .iter()
+            .map(|q| vec![DVec3::ZERO, d * (1.0 - q.x)])
+            .collect();
+        // The actual paths throw the second column far past the third: a fold.
+        let mut paths = safe.clone();
+        paths[1][1] = DVec3::new(0.9, 0.0, 0.0);
+        paths[6][1] = DVec3::new(0.9, 0.0, 0.0);
+        let fp_path = paths[0].clone();
+        let moved = |paths: &[Vec<DVec3>]| -> Vec<f64> {
+            // The weights that reproduce each path's x at the end (the test's flips helper
+            // moves by w·D).
+            paths.iter().map(|p| p[1].x / d.x).collect()
+        };
+        assert!(flips(&p, &t, &moved(&paths), d) > 0);
+        let n = blend_until_unfolded(&p, &t, &ids, &fixed, &mut paths, &safe, &BTreeSet::new());
+        assert!(n >= 2, "{n}");
+        assert_eq!(flips(&p, &t, &moved(&paths), d), 0);
+        assert_eq!(paths[0], fp_path, "the FP keeps its path");
+        // Vertices no triangle needed stay on their own path.
+        assert_eq!(paths[4], safe[4]);
+    }
+
+    #[test]
+    fn blending_on_the_surface_unfolds_without_leaving_it() {
+        // The strip lies in z = 0; the fallback also lifts the vertices off it (as following
+        // the FP's depth does), and the projection puts a point back on the plane.
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        let fixed: Vec<bool> = p.iter().map(|q| q.x == 0.0).collect();
+        let d = DVec3::new(0.3, 0.0, 0.0);
+        let safe: Vec<Vec<DVec3>> = p
+            .iter()
+            .map(|q| vec![DVec3::ZERO, d * (1.0 - q.x) + DVec3::Z * 0.2 * (1.0 - q.x)])
+            .collect();
+        let mut paths: Vec<Vec<DVec3>> = safe
+            .iter()
+            .map(|s| s.iter().map(|v| v.with_z(0.0)).collect())
+            .collect();
+        paths[1][1] = DVec3::new(0.9, 0.0, 0.0);
+        paths[6][1] = DVec3::new(0.9, 0.0, 0.0);
+        let flat = |_: usize, v: DVec3| v.with_z(0.0);
+        let mut off = paths.clone();
+        let none = BTreeSet::new();
+        let n = blend_on_surface(&p, &t, &ids, &fixed, &mut paths, &safe, &none, Some(&flat));
+        assert!(n >= 2, "{n}");
+        let moved =
+            |paths: &[Vec<DVec3>]| -> Vec<f64> { paths.iter().map(|p| p[1].x / d.x).collect() };
+        assert_eq!(flips(&p, &t, &moved(&paths), d), 0);
+        assert!(
+            paths.iter().flatten().all(|v| v.z == 0.0),
+            "every vertex stays on the plane"
+        );
+        // The off-surface blend unfolds too, but lifts the blended vertices off the plane.
+        blend_until_unfolded(&p, &t, &ids, &fixed, &mut off, &safe, &none);
+        assert!(off[1][1].z > 0.0);
+    }
+
+    #[test]
+    fn blending_leaves_the_surface_only_where_it_must() {
+        // A projection that undoes every blend (the surface offers no unfolded place): the
+        // vertices go on to the fallback itself, and the fold is gone.
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        let fixed: Vec<bool> = p.iter().map(|q| q.x == 0.0).collect();
+        let d = DVec3::new(0.3, 0.0, 0.0);
+        let safe: Vec<Vec<DVec3>> = p
+            .iter()
+            .map(|q| vec![DVec3::ZERO, d * (1.0 - q.x)])
+            .collect();
+        let mut paths = safe.clone();
+        paths[1][1] = DVec3::new(0.6, 0.0, 0.0);
+        paths[6][1] = DVec3::new(0.6, 0.0, 0.0);
+        let original = paths.clone();
+        let stuck = |r: usize, v: DVec3| {
+            original[r]
+                .get(1)
+                .copied()
+                .filter(|_| v != DVec3::ZERO)
+                .unwrap_or(v)
+        };
+        let none = BTreeSet::new();
+        blend_on_surface(&p, &t, &ids, &fixed, &mut paths, &safe, &none, Some(&stuck));
+        let moved: Vec<f64> = paths.iter().map(|p| p[1].x / d.x).collect();
+        assert_eq!(flips(&p, &t, &moved, d), 0);
+        assert_ne!(paths[1], original[1], "the vertex left its stuck place");
+    }
+
+    #[test]
+    fn compression_predicts_the_normal_flip() {
+        // n·n' = |n|² (1 + D·∇w): with D·∇w = −1.5 the moved triangle is turned over.
+        let p = [
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(0.0, 1.0, 0.3),
+        ];
+        let w = [1.0, 0.0, 0.2];
+        let d = DVec3::new(1.5, 0.1, -0.2);
+        let basis = gradient_basis(p[0], p[1], p[2]).unwrap();
+        let grad: DVec3 = (0..3).map(|k| basis[k] * w[k]).sum();
+        let q: Vec<DVec3> = (0..3).map(|k| p[k] + d * w[k]).collect();
+        let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
+        let n1 = (q[1] - q[0]).cross(q[2] - q[0]);
+        assert!((n0.dot(n1) - n0.length_squared() * (1.0 + d.dot(grad))).abs() < 1e-12);
+        assert!(n0.dot(n1) < 0.0);
+    }
+}

@@ -1,0 +1,332 @@
+//! The report's data model: what the JSON output holds, field for field (schema
+//! [`SCHEMA`], documented in `docs/report.md`).
+
+use serde::{Deserialize, Serialize};
+
+/// The schema name and version written in every JSON report's `schema` field. A change that
+/// removes or renames a field, or changes a field's meaning, bumps the number.
+pub const SCHEMA: &str = "fdt-build-report/1";
+
+/// A whole report: the model, every FAP, the visemes and expressions, and the findings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    /// Always [`SCHEMA`].
+    pub schema: String,
+    /// The model and its measured face.
+    pub model: ModelInfo,
+    /// The thresholds the checks were judged by.
+    pub thresholds: crate::gate::Thresholds,
+    /// One entry per low-level FAP 3..=68, in FAP order.
+    pub faps: Vec<FapReport>,
+    /// One entry per viseme (FAP 1) and expression (FAP 2), in (fap, select) order.
+    pub high_level: Vec<HighLevelReport>,
+    /// Regions that share vertices: pairs of low-level FAPs, in FAP order.
+    pub overlaps: Vec<Overlap>,
+    /// Everything that fails a check or deserves attention, in a stable order.
+    pub findings: Vec<Finding>,
+    /// Counts for a build script.
+    pub summary: Summary,
+}
+
+/// The model, its face frame, FAPU and feature points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelInfo {
+    /// `[model] name`.
+    pub name: String,
+    /// The face frame in world coordinates.
+    pub frame: Frame,
+    /// The FAPU.
+    pub fapu: Vec<FapuValue>,
+    /// The objects that play a role.
+    pub objects: Vec<ObjectInfo>,
+    /// Feature points found, absent (declared by the author) and missing (neither).
+    pub feature_points: FeaturePoints,
+    /// Skin vertices no FAP moves.
+    pub unmoved: Unmoved,
+}
+
+/// The face frame (design.md §3): +x the face's left, +y up, +z out of the face.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Origin, world coordinates.
+    pub origin: [f64; 3],
+    /// The face's left, a world direction.
+    pub x: [f64; 3],
+    /// Up.
+    pub y: [f64; 3],
+    /// Out of the face.
+    pub z: [f64; 3],
+}
+
+/// One FAPU.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FapuValue {
+    /// `IRISD0`, `ES0`, `ENS0`, `MNS0`, `MW0` or `AU`.
+    pub name: String,
+    /// The neutral-face distance in model units (the unit × 1024; for AU the unit, radians).
+    pub distance: f64,
+    /// One FAP unit (distance / 1024; AU in radians).
+    pub unit: f64,
+}
+
+/// An object with a role.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectInfo {
+    /// The role key (`skin`, `left_eye`, …).
+    pub role: String,
+    /// The scene name the semantics gave.
+    pub name: String,
+    /// The meshes below it (table target names).
+    pub meshes: Vec<String>,
+    /// Their vertex count.
+    pub vertices: usize,
+}
+
+/// Feature points of the standard against the model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FeaturePoints {
+    /// Every FP the model has, in FP order.
+    pub found: Vec<FpPlacement>,
+    /// FPs the semantics declared absent, with the author's reason.
+    pub absent: Vec<AbsentFp>,
+    /// FPs of the standard the model neither has nor declares absent.
+    pub missing: Vec<String>,
+}
+
+/// Where one FP sits.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FpPlacement {
+    /// Its label (`8.3`).
+    pub fp: String,
+    /// `vertex`, `centroid` or `point`.
+    pub source: String,
+    /// The table target of its mesh, for vertex and centroid FPs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<String>,
+    /// Its vertex, for vertex FPs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertex: Option<u32>,
+    /// World position.
+    pub position: [f64; 3],
+}
+
+/// An FP declared absent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AbsentFp {
+    /// Its label.
+    pub fp: String,
+    /// Why, as the author wrote.
+    pub reason: String,
+}
+
+/// Skin vertices no table moves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Unmoved {
+    /// Skin vertices in all.
+    pub skin_vertices: usize,
+    /// Those no low-level FAP moves.
+    pub count: usize,
+}
+
+/// What the report says about one low-level FAP.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FapReport {
+    /// 3..=68.
+    pub fap: u8,
+    /// The standard's name (`open_jaw`).
+    pub name: String,
+    /// True when a table was written.
+    pub implemented: bool,
+    /// Why not, or what it acts on (from the compiler's coverage).
+    pub reason: String,
+    /// `slide`, `rotate`, `translate` or `transform`, when the table has an entry.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kind: Option<String>,
+    /// The FP it drives.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fp: Option<String>,
+    /// The FAPU (`MNS`, …).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fapu: Option<String>,
+    /// The amplitude range the table is built for.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub range: Option<[i32; 2]>,
+    /// Table targets (meshes and Transforms) it acts on.
+    pub objects: Vec<String>,
+    /// The region in words (bounds, seam, excluded contours).
+    pub region: String,
+    /// The weight function's name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<String>,
+    /// Vertices in its tables.
+    pub region_vertices: usize,
+    /// Intervals of its most finely divided FaceDefMesh (borders − 1).
+    pub intervals: usize,
+    /// Largest world displacement of any vertex at either end of the range (model units).
+    pub peak_displacement: f64,
+    /// The measured checks (none when not implemented).
+    pub checks: Checks,
+}
+
+/// The checks of design.md §5 for one FAP; `None` where a check does not apply.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    /// How exactly the FP follows amplitude × FAPU.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fp_accuracy: Option<FpAccuracy>,
+    /// Vertices that move although they lie outside the FAP's region.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub locality: Option<VertexCheck>,
+    /// Triangle normal flips at the low and the high end of the range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flips: Option<Flips>,
+    /// Worst distance of a moved vertex from the neutral surface / the FAP's displacement
+    /// (slide FAPs), over the range ends.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface_departure: Option<f64>,
+    /// Vertices across an opening (the other lip, the other lid) that move.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub leakage: Option<Leakage>,
+    /// Left/right mirror error against the partner FAP.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mirror: Option<Mirror>,
+}
+
+/// Feature-point accuracy (fractions of |F·FAPU|, worst over the test amplitudes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FpAccuracy {
+    /// |driven − F·FAPU| / |F·FAPU|.
+    pub driven_error: f64,
+    /// Movement across the axis / |F·FAPU| (slides: depth not counted).
+    pub off_axis: f64,
+    /// Distance of the moved FP from the neutral surface / |F·FAPU| (slides).
+    pub off_surface: f64,
+}
+
+/// A count of offending vertices, with the first few named.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VertexCheck {
+    /// How many.
+    pub count: usize,
+    /// Up to ten of them, as `target:vertex`.
+    pub examples: Vec<String>,
+}
+
+/// Flips at the two range ends.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Flips {
+    /// At `range[0]` (0 when the range starts at 0).
+    pub low: usize,
+    /// At `range[1]`.
+    pub high: usize,
+}
+
+/// Leakage across one opening.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Leakage {
+    /// The opening and the side that must stay still (`mouth: upper inner lip`).
+    pub opening: String,
+    /// The moved vertices of that side's contour.
+    pub vertices: VertexCheck,
+}
+
+/// Mirror error against the partner FAP.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Mirror {
+    /// The partner (the other side's FAP).
+    pub partner: u8,
+    /// Worst offset difference / |F·FAPU| over the range ends; `None` when the skin is not
+    /// symmetric (no vertex mirror map).
+    pub error: Option<f64>,
+}
+
+/// A viseme or an expression at full intensity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HighLevelReport {
+    /// 1 (viseme) or 2 (expression).
+    pub fap: u8,
+    /// The viseme/expression number.
+    pub select: u8,
+    /// Its name (`joy`, `p b m`).
+    pub name: String,
+    /// True when a table was written.
+    pub implemented: bool,
+    /// The low-level FAPs it combines, with their amplitudes.
+    pub combines: Vec<(u8, i32)>,
+    /// Vertices it moves.
+    pub moved_vertices: usize,
+    /// Largest world displacement (model units).
+    pub peak_displacement: f64,
+    /// Triangle flips at full intensity.
+    pub flips: usize,
+}
+
+/// Two regions that share vertices.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Overlap {
+    /// The lower FAP number.
+    pub a: u8,
+    /// The higher.
+    pub b: u8,
+    /// Vertices both move.
+    pub shared: usize,
+}
+
+/// How serious a finding is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// Informative; never fails a build.
+    Note,
+    /// Fails the build under `--deny warnings`.
+    Warning,
+    /// Fails the build.
+    Error,
+}
+
+impl Severity {
+    /// `note`, `warning`, `error`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Severity::Note => "note",
+            Severity::Warning => "warning",
+            Severity::Error => "error",
+        }
+    }
+}
+
+/// One thing the report wants a reader to look at.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Finding {
+    /// How serious.
+    pub severity: Severity,
+    /// The check (`locality`, `leakage`, `flips`, …: see [`crate::gate::CHECKS`]).
+    pub check: String,
+    /// The FAP it concerns (1 and 2 with `select`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fap: Option<u8>,
+    /// The viseme/expression number for FAPs 1 and 2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub select: Option<u8>,
+    /// In words, with the measured value and the threshold.
+    pub message: String,
+}
+
+/// Counts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Low-level FAPs with a table.
+    pub implemented: usize,
+    /// Low-level FAPs considered (3..=68).
+    pub low_level: usize,
+    /// Visemes and expressions with a table.
+    pub high_level_implemented: usize,
+    /// Visemes and expressions considered.
+    pub high_level: usize,
+    /// Findings by severity.
+    pub errors: usize,
+    /// Warnings.
+    pub warnings: usize,
+    /// Notes.
+    pub notes: usize,
+}
