@@ -253,30 +253,9 @@ fn split_glb(glb: &[u8]) -> Result<(Value, Vec<u8>), Failure> {
 }
 
 fn join_glb(doc: &Value, bin: &[u8]) -> Result<Vec<u8>, Failure> {
-    let mut js = serde_json::to_vec(doc).map_err(|e| Failure::Output(e.to_string()))?;
-    while !js.len().is_multiple_of(4) {
-        js.push(b' ');
-    }
-    let mut bin = bin.to_vec();
-    while !bin.len().is_multiple_of(4) {
-        bin.push(0);
-    }
-    let total = 12 + 8 + js.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
-    let total32 = u32::try_from(total)
-        .map_err(|_| Failure::Output("the animated glTF is larger than 4 GiB".into()))?;
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&total32.to_le_bytes());
-    out.extend_from_slice(&(js.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&js);
-    if !bin.is_empty() {
-        out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin);
-    }
-    Ok(out)
+    let js = serde_json::to_vec(doc).map_err(|e| Failure::Output(e.to_string()))?;
+    fdt_formats::gltf_out::glb_container(js, bin.to_vec())
+        .map_err(|_| Failure::Output("the animated glTF is larger than 4 GiB".into()))
 }
 
 /// A `.gltf` document with the GLB's buffer embedded as a base64 `data:` URI.

@@ -270,20 +270,11 @@ pub fn run(a: &ReportArgs) -> i32 {
         threads: a.threads,
         ..fdt_build::CompileOptions::default()
     };
-    let work = || -> Result<bool, Failure> {
+    // The report's measurements run in parallel too, on the same pool as the compile.
+    let result = fdt_model::in_pool(a.threads, || -> Result<bool, Failure> {
         let compiled = fdt_build::compile(&model, &opts);
         write_report(&model, &compiled, &gate, &a.output, format, a.quiet)
-    };
-    let result = match a.threads {
-        Some(n) => match rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-        {
-            Ok(pool) => pool.install(work),
-            Err(_) => work(),
-        },
-        None => work(),
-    };
+    });
     match result {
         Ok(false) => 0,
         Ok(true) => 1,

@@ -243,13 +243,24 @@ pub fn write_gltf_json_model(model: &OutputModel) -> Result<String, GltfError> {
     gltf_text(build(model.scene, model.tables, &model.pivots, true)?)
 }
 
-/// The GLB container: header, JSON chunk, BIN chunk.
+/// The GLB container of a serialised model.
 fn glb((root, bin): (Root, Vec<u8>)) -> Result<Vec<u8>, GltfError> {
-    let mut js = json::serialize::to_vec(&root).map_err(|e| GltfError::Json(e.to_string()))?;
+    let js = json::serialize::to_vec(&root).map_err(|e| GltfError::Json(e.to_string()))?;
+    glb_container(js, bin)
+}
+
+/// Packs a glTF JSON document and its binary buffer into a GLB container (header, JSON chunk
+/// padded with spaces, BIN chunk padded with zeros; no BIN chunk when `bin` is empty).
+///
+/// ```
+/// let glb = fdt_formats::gltf_out::glb_container(b"{}".to_vec(), vec![1]).unwrap();
+/// assert_eq!(&glb[..4], b"glTF");
+/// assert_eq!(glb.len(), 12 + 8 + 4 + 8 + 4);
+/// ```
+pub fn glb_container(mut js: Vec<u8>, mut bin: Vec<u8>) -> Result<Vec<u8>, GltfError> {
     while !js.len().is_multiple_of(4) {
         js.push(b' ');
     }
-    let mut bin = bin;
     while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }

@@ -121,15 +121,28 @@ pub struct Compiled {
 /// Low-level FAPs run in parallel (rayon) and are collected in FAP order; a FAP that cannot be
 /// implemented on this model (a missing FP or object) is listed in `coverage` with the reason.
 pub fn compile(model: &FaceModel, opts: &CompileOptions) -> Compiled {
-    match opts.threads {
+    in_pool(opts.threads, || compile_in_pool(model, opts))
+}
+
+/// Runs `work` on a rayon pool of `threads` workers (`None`: the global pool, all cores).
+///
+/// Where the pool cannot be built, `work` runs on the caller's pool: the result is the same,
+/// since everything parallel here collects in a fixed order.
+///
+/// ```
+/// let sum: u32 = fdt_model::in_pool(Some(2), || (1..=4).sum());
+/// assert_eq!(sum, 10);
+/// ```
+pub fn in_pool<T: Send>(threads: Option<usize>, work: impl FnOnce() -> T + Send) -> T {
+    match threads {
         Some(n) => match rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
         {
-            Ok(pool) => pool.install(|| compile_in_pool(model, opts)),
-            Err(_) => compile_in_pool(model, opts),
+            Ok(pool) => pool.install(work),
+            Err(_) => work(),
         },
-        None => compile_in_pool(model, opts),
+        None => work(),
     }
 }
 

@@ -59,7 +59,7 @@ pub mod translate;
 pub mod weights;
 
 pub use compile::{
-    CompileOptions, Compiled, FapCoverage, FapOutput, NotImplemented, Note, compile,
+    CompileOptions, Compiled, FapCoverage, FapOutput, NotImplemented, Note, compile, in_pool,
 };
 pub use context::{Context, MeshGeom};
 pub use provenance::{FapProvenance, Provenance, VertexWhy, Why};
