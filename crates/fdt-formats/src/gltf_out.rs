@@ -23,6 +23,11 @@
 //!   `fap{N}.{name}[{I_k},{I_k+1}]` (`fap3.open_jaw[0,1080]`); for the viseme and expression
 //!   FAPs the selected viseme or expression follows the name (`fap1.viseme3[0,63]`).
 //!   [`interval_weights`] gives the target weights that reproduce a FAP value.
+//! - So that the tables can be read back ([`crate::gltf_tables`]), a mesh with morph targets
+//!   also gets `extras.fdtIntervals` (`[fapID, highLevelSelect, I_k, I_k+1]` per target, in
+//!   target order) and a vertex attribute `_FDT_VERTEX` (each written vertex's number in the
+//!   source mesh, as `f32`, exact below 2²⁴), and the root gets `extras.faceDefTransforms`
+//!   (the FaceDefTransforms, which glTF has no place for). Engines ignore all three.
 //!
 //! - With [`write_glb_model`], the pivots the modelers add ([`AddedPivot`]) become a named node
 //!   at the pivot (translation `C`) holding a `"{name}.center"` node (translation `−C`) that
@@ -222,7 +227,7 @@ pub fn interval_weights(borders: &[i32], f: f64) -> Vec<f64> {
 /// assert_eq!(&glb[..4], b"glTF");
 /// ```
 pub fn write_glb(scene: &Scene, tables: &FaceDefTables) -> Result<Vec<u8>, GltfError> {
-    glb(build(scene, tables, &[], false)?)
+    glb(build(scene, tables, &[], None, false)?)
 }
 
 /// Like [`write_glb`], for a compiled model: also inserts the model's added pivots
@@ -235,12 +240,24 @@ pub fn write_glb(scene: &Scene, tables: &FaceDefTables) -> Result<Vec<u8>, GltfE
 /// assert_eq!(&fdt_formats::gltf_out::write_glb_model(&model).unwrap()[..4], b"glTF");
 /// ```
 pub fn write_glb_model(model: &OutputModel) -> Result<Vec<u8>, GltfError> {
-    glb(build(model.scene, model.tables, &model.pivots, false)?)
+    glb(build(
+        model.scene,
+        model.tables,
+        &model.pivots,
+        Some(&model.name),
+        false,
+    )?)
 }
 
 /// Like [`write_gltf_json`], for a compiled model with its added pivots.
 pub fn write_gltf_json_model(model: &OutputModel) -> Result<String, GltfError> {
-    gltf_text(build(model.scene, model.tables, &model.pivots, true)?)
+    gltf_text(build(
+        model.scene,
+        model.tables,
+        &model.pivots,
+        Some(&model.name),
+        true,
+    )?)
 }
 
 /// The GLB container of a serialised model.
@@ -290,7 +307,7 @@ pub fn glb_container(mut js: Vec<u8>, mut bin: Vec<u8>) -> Result<Vec<u8>, GltfE
 /// assert!(text.contains("\"version\": \"2.0\""));
 /// ```
 pub fn write_gltf_json(scene: &Scene, tables: &FaceDefTables) -> Result<String, GltfError> {
-    gltf_text(build(scene, tables, &[], true)?)
+    gltf_text(build(scene, tables, &[], None, true)?)
 }
 
 fn gltf_text((root, _): (Root, Vec<u8>)) -> Result<String, GltfError> {
@@ -300,12 +317,13 @@ fn gltf_text((root, _): (Root, Vec<u8>)) -> Result<String, GltfError> {
     Ok(s)
 }
 
-/// The glTF document and its binary buffer; with `embed`, the buffer is also written into
-/// the document as a `data:` URI.
+/// The glTF document and its binary buffer; the scene is named after the model; with `embed`,
+/// the buffer is also written into the document as a `data:` URI.
 fn build(
     scene: &Scene,
     tables: &FaceDefTables,
     pivots: &[AddedPivot],
+    model_name: Option<&str>,
     embed: bool,
 ) -> Result<(Root, Vec<u8>), GltfError> {
     let targets = morph_tables(scene, tables)?;
@@ -337,14 +355,18 @@ fn build(
         )?;
         w.meshes.push(idx);
     }
+    w.root.extras = transform_extras(tables);
     let roots = w.nodes(scene, &scene.roots, 0);
-    let scene_idx = w.root.push(json::Scene {
-        extensions: None,
-        extras: None,
-        name: None,
-        nodes: roots,
-    });
-    w.root.scene = Some(scene_idx);
+    // A scene without nodes is valid glTF, but readers (the `gltf` crate among them) refuse it.
+    if !roots.is_empty() {
+        let scene_idx = w.root.push(json::Scene {
+            extensions: None,
+            extras: None,
+            name: model_name.map(str::to_string),
+            nodes: roots,
+        });
+        w.root.scene = Some(scene_idx);
+    }
     if !w.bin.is_empty() {
         let len = w.bin.len();
         if u32::try_from(len).is_err() {
@@ -361,9 +383,12 @@ fn build(
     Ok((w.root, w.bin))
 }
 
-/// One morph target before it is written: its name and offsets by source vertex.
+/// One morph target before it is written: its name, the table interval it comes from and its
+/// offsets by source vertex.
 struct Target {
     name: String,
+    /// `[fapID, highLevelSelect, I_k, I_k+1]`, written to `extras.fdtIntervals`.
+    interval: [i32; 4],
     offsets: Vec<(u32, [f32; 3])>,
 }
 
@@ -409,6 +434,12 @@ fn morph_tables(
                         fm.borders[k],
                         fm.borders[k + 1],
                     ),
+                    interval: [
+                        i32::from(t.fap_id),
+                        i32::from(t.high_level_select),
+                        fm.borders[k],
+                        fm.borders[k + 1],
+                    ],
                     offsets,
                 });
             }
@@ -416,6 +447,41 @@ fn morph_tables(
     }
     Ok(out)
 }
+
+/// The FaceDefTransforms, in table order, as the root's `extras.faceDefTransforms`: glTF has no
+/// place for them, and [`crate::gltf_tables`] reads them back from there.
+fn transform_extras(tables: &FaceDefTables) -> json::Extras {
+    let list: Vec<serde_json::Value> = tables
+        .tables
+        .iter()
+        .flat_map(|t| {
+            t.transforms.iter().map(|tr| {
+                serde_json::json!({
+                    "fap": t.fap_id,
+                    "highLevelSelect": t.high_level_select,
+                    "target": tr.target,
+                    "field": tr.field,
+                    "rotation": tr.rotation,
+                    "scale": tr.scale,
+                    "translation": tr.translation,
+                })
+            })
+        })
+        .collect();
+    if list.is_empty() {
+        return None;
+    }
+    let text = serde_json::json!({ "faceDefTransforms": list }).to_string();
+    serde_json::value::RawValue::from_string(text).ok()
+}
+
+/// Source vertex numbers are written as `f32`, exact up to 2²⁴ (glTF forbids unsigned integer
+/// components in application-specific attributes).
+pub const MAX_SOURCE_VERTICES: usize = 1 << 24;
+
+/// The application-specific vertex attribute that holds each written vertex's number in the
+/// source mesh (written as `_FDT_VERTEX`).
+pub const SOURCE_VERTEX_ATTRIBUTE: &str = "FDT_VERTEX";
 
 fn check_table(fap: u8, fm: &FaceDefMesh, count: usize) -> Result<(), GltfError> {
     let bad = |reason: String| GltfError::BadTable {
@@ -664,6 +730,27 @@ impl Writer {
                 json::accessor::Type::Scalar,
                 None,
             ));
+            if !targets.is_empty() && mesh.positions.len() <= MAX_SOURCE_VERTICES {
+                let src: Vec<u8> = v
+                    .source
+                    .iter()
+                    .flat_map(|&i| (i as f32).to_le_bytes())
+                    .collect();
+                let view = self.view(&src, Some(json::buffer::Target::ArrayBuffer));
+                let acc = self.accessor(
+                    Some(view),
+                    v.source.len(),
+                    json::accessor::ComponentType::F32,
+                    json::accessor::Type::Scalar,
+                    None,
+                );
+                attributes.insert(
+                    Checked::Valid(json::mesh::Semantic::Extras(
+                        SOURCE_VERTEX_ATTRIBUTE.to_string(),
+                    )),
+                    acc,
+                );
+            }
             for t in targets {
                 let acc = self.target_accessor(&v, t);
                 primitive_targets.push(json::mesh::MorphTarget {
@@ -678,7 +765,9 @@ impl Writer {
             None
         } else {
             let names: Vec<&str> = targets.iter().map(|t| t.name.as_str()).collect();
-            let text = serde_json::json!({ "targetNames": names }).to_string();
+            let intervals: Vec<[i32; 4]> = targets.iter().map(|t| t.interval).collect();
+            let text =
+                serde_json::json!({ "targetNames": names, "fdtIntervals": intervals }).to_string();
             serde_json::value::RawValue::from_string(text).ok()
         };
         let weights = (!primitive_targets.is_empty()).then(|| vec![0.0; primitive_targets.len()]);
@@ -706,8 +795,16 @@ impl Writer {
 
     /// A morph target's POSITION accessor: sparse over the written copies of its vertices.
     fn target_accessor(&mut self, v: &Expanded, t: &Target) -> Index<json::Accessor> {
-        let mut entries: Vec<(u32, [f32; 3])> = Vec::new();
+        // A vertex listed twice in a table moves by the sum of its entries (displacements add).
+        let mut by_source: BTreeMap<u32, [f32; 3]> = BTreeMap::new();
         for &(src, off) in &t.offsets {
+            let sum = by_source.entry(src).or_insert([0.0; 3]);
+            for c in 0..3 {
+                sum[c] += off[c];
+            }
+        }
+        let mut entries: Vec<(u32, [f32; 3])> = Vec::new();
+        for (src, off) in by_source {
             if off == [0.0; 3] {
                 continue;
             }
@@ -716,7 +813,6 @@ impl Writer {
             }
         }
         entries.sort_by_key(|e| e.0);
-        entries.dedup_by_key(|e| e.0);
         let count = v.positions.len();
         // An interval that moves no written vertex still needs its target (one per interval). An
         // accessor with neither a buffer view nor a sparse part is valid glTF, but several
@@ -925,6 +1021,8 @@ struct Expanded {
     indices: Vec<u32>,
     /// For each source vertex, its written copies.
     copies: Vec<Vec<u32>>,
+    /// For each written vertex, its source vertex.
+    source: Vec<u32>,
 }
 
 /// The attribute indices of one triangle corner: position, texture coordinate, written normal.
@@ -1024,6 +1122,7 @@ fn expand(mesh: &Mesh) -> Expanded {
         uvs: use_tex.then(Vec::new),
         indices: Vec::with_capacity(tris.len() * 3),
         copies: vec![Vec::new(); np],
+        source: Vec::new(),
     };
     for (t, p) in &tris {
         // glTF's front faces are counter-clockwise.
@@ -1051,6 +1150,7 @@ fn expand(mesh: &Mesh) -> Expanded {
                     uvs.push([tc.x as f32, (1.0 - tc.y) as f32]);
                 }
                 out.copies[v as usize].push(next);
+                out.source.push(v);
                 next
             });
             out.indices.push(idx);

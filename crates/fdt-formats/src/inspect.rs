@@ -380,6 +380,10 @@ pub fn inspect_bytes(
         Format::Glb | Format::Gltf => {
             let g = gltf::Gltf::from_slice(bytes)
                 .map_err(|e| invalid(format!("{}: {e}", path.display())))?;
+            s.model = g
+                .document
+                .default_scene()
+                .and_then(|sc| sc.name().map(str::to_string));
             let asset = &g.document.as_json().asset;
             s.details
                 .push(("glTF version".into(), asset.version.clone()));
@@ -424,6 +428,10 @@ pub fn inspect_bytes(
             }
             s.details
                 .push(("animations".into(), g.animations().count().to_string()));
+            match crate::gltf_tables::read_tables(bytes) {
+                Ok(t) => s.tables = Some(TableSummary::of(&t)),
+                Err(e) => s.details.push(("tables".into(), e.to_string())),
+            }
         }
     }
     Ok(s)

@@ -21,13 +21,16 @@
 //!   reads any of them back through the project's VRML front end.
 //! * **[`json`]** writes and reads a documented, versioned schema
 //!   ([`json::SCHEMA_NAME`], [`json::SCHEMA_VERSION`]) with a stable key order.
+//! * **[`gltf_out`]** writes glTF 2.0 (one morph target per table interval) and
+//!   **[`gltf_tables`]** reads the tables back from it.
 //! * **[`inspect`]** summarises a `.fdt`, `.wrl`/`.bt`, `.json`, `.glb` or `.gltf` file: model,
 //!   objects and their sizes, table counts and bytes, which FAPs, visemes and expressions are
 //!   covered.
 //!
 //! # Guarantees
 //!
-//! * **Round trip:** compile → write → read gives the same table IR in every format; numbers
+//! * **Round trip:** compile → write → read gives the same table IR in every format (for glTF,
+//!   the normal form [`gltf_tables`] describes); numbers
 //!   are printed shortest-round-trip (`f32` for tables, `f64` for geometry), see [`number`].
 //! * **Determinism:** the same model gives the same bytes, on every run and thread count (no
 //!   hash-map order anywhere; names are assigned in arena order, see [`names`]).
@@ -46,6 +49,7 @@
 
 pub mod format;
 pub mod gltf_out;
+pub mod gltf_tables;
 pub mod inspect;
 pub mod json;
 pub mod model;

@@ -37,6 +37,13 @@ fn every_table_format_gives_the_same_table_summary() {
         ),
         ("a.json", json::write(&m).into_bytes()),
         ("a.fdt", fdt_bytes()),
+        ("a.glb", fdt_formats::gltf_out::write_glb_model(&m).unwrap()),
+        (
+            "a.gltf",
+            fdt_formats::gltf_out::write_gltf_json_model(&m)
+                .unwrap()
+                .into_bytes(),
+        ),
     ];
     let want = inspect::TableSummary::of(&t);
     assert_eq!(want.low_level_faps, [3, 23, 24, 27]);

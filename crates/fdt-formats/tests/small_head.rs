@@ -9,7 +9,7 @@ mod common;
 
 use fdt_diag::SourceMap;
 use fdt_formats::mpeg4_vrml::{self, Flavour};
-use fdt_formats::{AddedPivot, OutputModel, json};
+use fdt_formats::{AddedPivot, OutputModel, gltf_out, gltf_tables, json};
 use fdt_model::{CompileOptions, Compiled};
 use fdt_scene::{MeshId, Scene};
 use fdt_semantics::model::FaceModel;
@@ -78,6 +78,19 @@ fn texts(out: &OutputModel) -> Vec<(&'static str, String)> {
     ]
 }
 
+/// A mesh's positions (local coordinates), found by its label.
+fn positions(scene: &Scene, label: &str) -> Option<Vec<[f64; 3]>> {
+    let m = mesh_by_label(scene, label)?;
+    Some(
+        scene
+            .mesh(m)
+            .positions
+            .iter()
+            .map(|p| p.to_array())
+            .collect(),
+    )
+}
+
 fn mesh_by_label(scene: &Scene, label: &str) -> Option<MeshId> {
     (0..scene.meshes.len())
         .map(|i| MeshId(i as u32))
@@ -118,6 +131,49 @@ fn every_format_round_trips_and_deforms_the_same() {
     let out = output(&model, &c);
     let from_json = json::read(&json::write(&out)).unwrap();
     assert_eq!(from_json.tables, c.tables);
+    // glTF holds the tables in its normalised form (see fdt_formats::gltf_tables), and
+    // deforms every mesh like the originals, within f32 rounding of the interval widths.
+    let want = common::gltf_form::normalised(&c.tables, &model.scene);
+    let glb = gltf_out::write_glb_model(&out).unwrap();
+    let from_glb = gltf_tables::read_tables(&glb).unwrap();
+    assert_eq!(from_glb, want);
+    let gltf_text = gltf_out::write_gltf_json_model(&out).unwrap();
+    assert_eq!(
+        gltf_tables::read_tables(gltf_text.as_bytes()).unwrap(),
+        want
+    );
+    let keys = |t: &fdt_table::FaceDefTables| -> Vec<(u8, u8)> {
+        t.tables
+            .iter()
+            .map(|t| (t.fap_id, t.high_level_select))
+            .collect()
+    };
+    assert_eq!(keys(&from_glb), keys(&c.tables));
+    let (ev0, ev1) = (Evaluator::new(&c.tables), Evaluator::new(&from_glb));
+    let size = model.fapu.mw * 1024.0;
+    for t in &c.tables.tables {
+        for amp in [-700.0, 350.0, 1000.0] {
+            let mut f = FapValues::new();
+            f.set(t.fap_id, amp);
+            for fm in &t.meshes {
+                let p = positions(&model.scene, &fm.target).unwrap();
+                let (a, b) = (
+                    ev0.deform(&fm.target, &p, &f),
+                    ev1.deform(&fm.target, &p, &f),
+                );
+                for (x, y) in a.iter().zip(&b) {
+                    for c in 0..3 {
+                        assert!(
+                            (x[c] - y[c]).abs() <= 1e-6 * size,
+                            "FAP {} at {amp}, {}: {x:?} vs {y:?}",
+                            t.fap_id,
+                            fm.target
+                        );
+                    }
+                }
+            }
+        }
+    }
     for flavour in [Flavour::Wrl, Flavour::Bt, Flavour::Vrml97] {
         let text = mpeg4_vrml::write(&out, flavour).unwrap();
         let mut sources = SourceMap::new();
@@ -136,23 +192,8 @@ fn every_format_round_trips_and_deforms_the_same() {
                 let mut f = FapValues::new();
                 f.set(t.fap_id, amp);
                 for fm in &t.meshes {
-                    let m0 = mesh_by_label(&model.scene, &fm.target).unwrap();
-                    let m1 =
-                        mesh_by_label(&doc.scene, &fm.target).expect("target in re-read scene");
-                    let p0: Vec<[f64; 3]> = model
-                        .scene
-                        .mesh(m0)
-                        .positions
-                        .iter()
-                        .map(|p| p.to_array())
-                        .collect();
-                    let p1: Vec<[f64; 3]> = doc
-                        .scene
-                        .mesh(m1)
-                        .positions
-                        .iter()
-                        .map(|p| p.to_array())
-                        .collect();
+                    let p0 = positions(&model.scene, &fm.target).unwrap();
+                    let p1 = positions(&doc.scene, &fm.target).expect("target in re-read scene");
                     assert_eq!(p0, p1, "{}", fm.target);
                     assert_eq!(
                         ev0.deform(&fm.target, &p0, &f),

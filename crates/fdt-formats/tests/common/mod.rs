@@ -1,6 +1,7 @@
 //! A small synthetic scene with tables, shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod gltf_form;
 pub mod strategy;
 
 use fdt_formats::{AddedPivot, OutputModel};
