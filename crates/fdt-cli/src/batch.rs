@@ -156,14 +156,10 @@ pub fn run(batch: &Batch, opts: &RunOptions, on_event: &(dyn Fn(Event<'_>) + Syn
         });
         report
     };
-    let models = match rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs.max(1))
-        .build()
-    {
-        // With one thread rayon runs the items in order, so `-j 1` is a plain sequential build.
-        Ok(pool) => pool.install(|| batch.models.par_iter().enumerate().map(one).collect()),
-        Err(_) => batch.models.iter().enumerate().map(one).collect(),
-    };
+    // With one thread rayon runs the items in order, so `-j 1` is a plain sequential build.
+    let models = fdt_model::in_pool(Some(opts.jobs), || {
+        batch.models.par_iter().enumerate().map(one).collect()
+    });
     BatchReport { models }
 }
 
