@@ -32,11 +32,22 @@
 //!
 //! # Division of work with `tobj`
 //!
-//! `tobj` (with `triangulate: false, single_index: false`) splits the file into objects and
-//! material runs and reads the `.mtl` files. A scan of our own reads the numbers (at `f64`:
-//! `tobj` reads `f32`) and checks every line first, so that an error points at its line and
-//! column: a bad number, a face index of 0 or past the last vertex, a malformed corner. The
-//! corners `tobj` returns are cross-checked against the scan.
+//! One pass of our own over the text (`Scan`) reads the geometry: every `v`/`vt`/`vn` number
+//! at `f64` (the file's whole lists, in the file's numbering, which `tobj` cannot give: it
+//! renumbers per object and drops unreferenced vertices) and every face corner into flat
+//! index arrays, the polygons of the meshes to be. It checks each line as it goes, so that an
+//! error points at its line and column (a bad number, an index of 0, a malformed corner); it
+//! keeps no span per line. Indices past the end of a list are only known at the end of the
+//! file (OBJ allows forward references): the few shown are located afterwards by scanning
+//! the text again, on the error path only.
+//!
+//! `tobj` (with `triangulate: false, single_index: false`) reads the *structure*: the
+//! objects and groups, the material runs (`usemtl`, which persists across `g`) and the `.mtl`
+//! libraries. It is given the structure lines of the file (`o`, `g`, `usemtl`, `mtllib`, in
+//! file order, comments removed) with one stand-in triangle for each run of faces between
+//! them; each model it returns therefore covers as many runs as it has triangles, and the
+//! meshes are cut from the scan's arrays along those runs. The numbers and corners are parsed
+//! once, by the scan, and no corner is hashed or mapped.
 
 use crate::ir::{
     Appearance, GroupKind, Material, MaterialId, Mesh, MeshId, Node, NodeId, NodeKind, Polygons,
@@ -48,6 +59,7 @@ use fdt_diag::{Diagnostic, Diagnostics, FileId, SourceMap, Span};
 use glam::{DVec2, DVec3};
 use std::cell::RefCell;
 use std::collections::BTreeMap;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// The most errors reported for one file; the rest are counted in a note.
@@ -71,14 +83,19 @@ pub fn read(path: &Path, sources: &mut SourceMap) -> LoadResult {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    let text = String::from_utf8_lossy(&bytes).into_owned();
-    let file = sources.add(path.display().to_string(), text.clone());
+    // The text is kept once, in `sources`; only invalid UTF-8 costs a second copy.
+    let (text, valid_utf8) = match String::from_utf8(bytes) {
+        Ok(text) => (text, true),
+        Err(e) => (String::from_utf8_lossy(e.as_bytes()).into_owned(), false),
+    };
+    let file = sources.add(path.display().to_string(), text);
+    let text = sources.text(file);
     let stem = path
         .file_stem()
         .map_or_else(|| "obj".to_string(), |s| s.to_string_lossy().into_owned());
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     let mut warnings = Diagnostics::new();
-    if std::str::from_utf8(&bytes).is_err() {
+    if !valid_utf8 {
         warnings.push(
             Diagnostic::warning("the file is not valid UTF-8")
                 .with_code("obj::encoding")
@@ -86,7 +103,7 @@ pub fn read(path: &Path, sources: &mut SourceMap) -> LoadResult {
                 .with_note("invalid bytes were replaced by U+FFFD; names may differ"),
         );
     }
-    let (mut scene, diags) = parse(&text, file, &stem, Some(&dir)).map_err(|mut e| {
+    let (mut scene, diags) = parse(text, file, &stem, Some(&dir)).map_err(|mut e| {
         warnings.extend(std::mem::take(&mut e));
         LoadError::Invalid(std::mem::take(&mut warnings))
     })?;
@@ -118,16 +135,23 @@ pub fn parse(
     stem: &str,
     mtl_dir: Option<&Path>,
 ) -> Result<(Scene, Diagnostics), Diagnostics> {
-    let mut scan = Scan::run(text, file);
+    if u32::try_from(text.len()).is_err() {
+        let mut diags = Diagnostics::new();
+        diags.push(
+            Diagnostic::error("the file is larger than 4 GiB")
+                .with_code("obj::too-large")
+                .with_label(file, Span::new(0, 0), "in this file")
+                .with_help("split the model into several files, or convert it to glTF"),
+        );
+        return Err(diags);
+    }
+    let mut scan = Scan::run(text, file, &[]);
+    scan.finish(text, file);
     let mut diags = std::mem::take(&mut scan.diags);
     if diags.has_errors() {
         return Err(diags);
     }
 
-    // tobj reads a copy without comments, lines and points, so that its corners are exactly
-    // the polygons the scan kept (it takes `l` lines of three corners as faces, and rejects
-    // comments after data).
-    let filtered = filtered_text(text);
     let mtl_warnings = RefCell::new(Vec::<(PathBuf, Result<(), String>)>::new());
     let options = tobj::LoadOptions {
         triangulate: false,
@@ -135,7 +159,7 @@ pub fn parse(
         ignore_points: true,
         ignore_lines: true,
     };
-    let loaded = tobj::load_obj_buf(&mut filtered.as_bytes(), &options, |p| {
+    let loaded = tobj::load_obj_buf(&mut scan.structure.as_bytes(), &options, |p| {
         load_mtl(mtl_dir, p, &mtl_warnings)
     });
     let (models, materials) = match loaded {
@@ -170,6 +194,41 @@ pub fn parse(
     }
     let materials = materials.unwrap_or_default();
 
+    // Each model covers as many runs of faces as it has stand-in triangles, in file order.
+    let mut run_at = 0usize;
+    let mut parts: Vec<Part> = Vec::new();
+    for model in &models {
+        let n_indices = model.mesh.indices.len();
+        if n_indices == 0 {
+            continue;
+        }
+        let n_runs = n_indices / 3;
+        let runs = run_at..run_at + n_runs;
+        if n_indices % 3 != 0 || runs.end > scan.runs.len() {
+            diags.push(internal_error(file, scan.runs.get(run_at).map(|r| r.first)));
+            return Err(diags);
+        }
+        run_at = runs.end;
+        let first = &scan.runs[runs.start];
+        let last = &scan.runs[runs.end - 1];
+        parts.push(Part {
+            // `tobj` calls the faces before any `o`/`g` line `unnamed_object`.
+            name: if first.object_span.is_none() {
+                stem.to_string()
+            } else {
+                model.name.clone()
+            },
+            material: model.mesh.material_id,
+            faces: first.faces.start..last.faces.end,
+            span: first.first.join(last.last),
+            object_span: first.object_span,
+        });
+    }
+    if run_at != scan.runs.len() {
+        diags.push(internal_error(file, scan.runs.get(run_at).map(|r| r.first)));
+        return Err(diags);
+    }
+
     let mut b = Builder {
         scene: Scene::default(),
         text_len: text.len(),
@@ -179,61 +238,7 @@ pub fn parse(
     let root = b.push_node(None, None, NodeKind::Group(GroupKind::Group), None);
     b.scene.roots.push(root);
 
-    // Walk tobj's models over the scan's faces: models come in file order and cover the
-    // kept faces one after another.
-    let mut face_at = 0usize;
-    let mut parts: Vec<Part> = Vec::new();
-    for (mi, model) in models.iter().enumerate() {
-        let n_corners = model.mesh.indices.len();
-        if n_corners == 0 {
-            continue;
-        }
-        let first = face_at;
-        let mut corners = 0usize;
-        while corners < n_corners && face_at < scan.faces.len() {
-            corners += scan.faces[face_at].corners.len();
-            face_at += 1;
-        }
-        let local: Vec<u32> = model.mesh.indices.clone();
-        let global: Vec<u32> = scan.faces[first..face_at]
-            .iter()
-            .flat_map(|f| f.corners.iter().map(|c| c.v))
-            .collect();
-        if corners != n_corners || !consistent_renumbering(&local, &global) {
-            diags.push(
-                Diagnostic::error("the OBJ reader and the line check disagree about the faces")
-                    .with_code("obj::internal")
-                    .with_label(
-                        file,
-                        scan.faces.get(first).map_or_else(Span::default, |f| f.span),
-                        "from here",
-                    )
-                    .with_note("this is a bug in fdt-build; please report it with the file"),
-            );
-            return Err(diags);
-        }
-        let name = if mi == 0 && scan.faces_before_first_name {
-            stem.to_string()
-        } else {
-            model.name.clone()
-        };
-        parts.push(Part {
-            name,
-            material: model.mesh.material_id,
-            faces: first..face_at,
-        });
-    }
-    if face_at != scan.faces.len() {
-        diags.push(
-            Diagnostic::error("the OBJ reader and the line check disagree about the faces")
-                .with_code("obj::internal")
-                .with_label(file, scan.faces[face_at].span, "this face was not read")
-                .with_note("this is a bug in fdt-build; please report it with the file"),
-        );
-        return Err(diags);
-    }
-
-    // Materials, each once, in the order of the libraries.
+    // Materials, each once, in the order of their first use.
     let mut material_ids: BTreeMap<usize, (MaterialId, Option<TextureId>)> = BTreeMap::new();
     for p in &parts {
         if let Some(mi) = p.material
@@ -261,6 +266,7 @@ pub fn parse(
             None => runs.push((p.material, vec![pi])),
         }
     }
+    let mut geometry = Geometry::from_scan(scan, objects.iter().map(|(_, r)| r.len()).sum());
     if objects.is_empty() {
         diags.push(
             Diagnostic::warning("the file has no faces")
@@ -270,15 +276,14 @@ pub fn parse(
         );
         // Keep the vertices as one object, so a point-only file still names its points.
         let node = b.push_node(Some(root), Some(stem.to_string()), shape(None), None);
-        let mesh = b.push_mesh(stem, node, &scan, &[], &mut diags);
+        let mesh = b.push_mesh(stem, node, &mut geometry, &[], &mut diags);
         b.set_shape(node, mesh, Appearance::default());
     }
     for (name, runs) in objects {
         let name_span = parts
             .iter()
             .find(|p| p.name == name)
-            .and_then(|p| scan.faces.get(p.faces.start))
-            .and_then(|f| f.object_span)
+            .and_then(|p| p.object_span)
             .map(|span| SrcSpan { file, span });
         let owner = if runs.len() == 1 {
             None
@@ -292,15 +297,12 @@ pub fn parse(
             Some(g)
         };
         for (material, part_ids) in runs {
-            let faces: Vec<&Face> = part_ids
-                .iter()
-                .flat_map(|&pi| &scan.faces[parts[pi].faces.clone()])
-                .collect();
+            let pieces: Vec<&Part> = part_ids.iter().map(|&pi| &parts[pi]).collect();
             let node = match owner {
                 None => b.push_node(Some(root), Some(name.clone()), shape(None), name_span),
                 Some(g) => b.push_node(Some(g), None, shape(None), None),
             };
-            let mesh = b.push_mesh(&name, node, &scan, &faces, &mut diags);
+            let mesh = b.push_mesh(&name, node, &mut geometry, &pieces, &mut diags);
             let (mat, tex) = material
                 .and_then(|m| material_ids.get(&m).copied())
                 .map_or((None, None), |(m, t)| (Some(m), t));
@@ -318,26 +320,27 @@ pub fn parse(
     Ok((b.scene, diags))
 }
 
+/// The error of `tobj`'s models not matching the scan's runs (a bug, never the file's fault).
+fn internal_error(file: FileId, at: Option<Span>) -> Diagnostic {
+    Diagnostic::error("the OBJ reader and the line check disagree about the faces")
+        .with_code("obj::internal")
+        .with_label(file, at.unwrap_or_default(), "from here")
+        .with_note("this is a bug in fdt-build; please report it with the file")
+}
+
 /// The parts (indices into the part list) of one object that share a material.
 type MaterialRun = (Option<usize>, Vec<usize>);
 
-/// A run of faces `tobj` returned as one model.
+/// The faces `tobj` returned as one model: a name, a material and consecutive faces.
 struct Part {
     name: String,
     material: Option<usize>,
-    faces: std::ops::Range<usize>,
-}
-
-/// True when `local` is a first-use renumbering of `global` (same corner pattern).
-fn consistent_renumbering(local: &[u32], global: &[u32]) -> bool {
-    if local.len() != global.len() {
-        return false;
-    }
-    let mut to_global: BTreeMap<u32, u32> = BTreeMap::new();
-    let mut to_local: BTreeMap<u32, u32> = BTreeMap::new();
-    local.iter().zip(global).all(|(&l, &g)| {
-        *to_global.entry(l).or_insert(g) == g && *to_local.entry(g).or_insert(l) == l
-    })
+    /// Face numbers (the scan's kept faces).
+    faces: Range<usize>,
+    /// From the first face line to the last.
+    span: Span,
+    /// The `o`/`g` line in effect.
+    object_span: Option<Span>,
 }
 
 fn shape(mesh: Option<MeshId>) -> NodeKind {
@@ -426,62 +429,73 @@ impl Builder {
         (mid, tid)
     }
 
-    /// A mesh of these faces over the file's whole position list.
+    /// A mesh of these parts' faces over the file's whole position list.
     fn push_mesh(
         &mut self,
         name: &str,
         node: NodeId,
-        scan: &Scan,
-        faces: &[&Face],
+        geo: &mut Geometry,
+        parts: &[&Part],
         diags: &mut Diagnostics,
     ) -> MeshId {
-        let mut polygons = Polygons::default();
-        let mut tex = Polygons::default();
-        let mut nor = Polygons::default();
-        let (mut all_vt, mut all_vn) = (true, true);
-        for f in faces {
-            let v: Vec<u32> = f.corners.iter().map(|c| c.v).collect();
-            polygons.push(&v);
-            let vt: Option<Vec<u32>> = f.corners.iter().map(|c| c.vt).collect();
-            let vn: Option<Vec<u32>> = f.corners.iter().map(|c| c.vn).collect();
-            match vt {
-                Some(vt) => tex.push(&vt),
-                None => all_vt = false,
-            }
-            match vn {
-                Some(vn) => nor.push(&vn),
-                None => all_vn = false,
-            }
-        }
-        let any_vt = faces
-            .iter()
-            .any(|f| f.corners.iter().any(|c| c.vt.is_some()));
-        let any_vn = faces
-            .iter()
-            .any(|f| f.corners.iter().any(|c| c.vn.is_some()));
-        let span_of = |faces: &[&Face]| match (faces.first(), faces.last()) {
+        let faces: Vec<Range<usize>> = parts.iter().map(|p| p.faces.clone()).collect();
+        let span = match (parts.first(), parts.last()) {
             (Some(a), Some(b)) => Some(a.span.join(b.span)),
             _ => None,
         };
-        for (any, all, what) in [
-            (any_vt, all_vt, "texture coordinates"),
-            (any_vn, all_vn, "normals"),
-        ] {
-            if any && !all {
+        let last = geo.meshes_left <= 1;
+        geo.meshes_left = geo.meshes_left.saturating_sub(1);
+        // The common case, one object of one material, takes the scan's arrays as they are.
+        let whole = last && faces.len() == 1 && faces[0] == (0..geo.corners.face_count());
+        let c = &mut geo.corners;
+        let (vt_present, vn_present, total) = (
+            present(&c.vt, &c.starts, &faces),
+            present(&c.vn, &c.starts, &faces),
+            corner_count(&c.starts, &faces),
+        );
+        for (present, what) in [(vt_present, "texture coordinates"), (vn_present, "normals")] {
+            if present > 0 && present < total {
                 let mut d = Diagnostic::warning(format!(
                     "object `{name}`: some corners have {what} and some do not; {what} dropped"
                 ))
                 .with_code("obj::partial-attributes");
-                if let Some(span) = span_of(faces) {
+                if let Some(span) = span {
                     d = d.with_label(self.file, span, "these faces");
                 }
                 diags.push(d.with_help(format!("give every corner of the object {what}")));
             }
         }
-        let (triangles, triangle_polygon) = triangulate(&scan.positions, &polygons);
-        let has_tex = any_vt && all_vt;
-        let has_nor = any_vn && all_vn;
-        let span = span_of(faces).map(|mut span| {
+        let has_tex = total > 0 && vt_present == total;
+        let has_nor = total > 0 && vn_present == total;
+        let starts = if faces.is_empty() {
+            Vec::new()
+        } else if whole {
+            std::mem::take(&mut c.starts)
+        } else {
+            gather_starts(&c.starts, &faces)
+        };
+        let pick = |src: &mut Vec<u32>, starts_src: &[u32]| {
+            if whole {
+                std::mem::take(src)
+            } else {
+                gather(src, starts_src, &faces)
+            }
+        };
+        let polygons = Polygons {
+            indices: pick(&mut c.v, &c.starts),
+            starts: starts.clone(),
+        };
+        let tex_coord_index = has_tex.then(|| Polygons {
+            indices: pick(&mut c.vt, &c.starts),
+            starts: starts.clone(),
+        });
+        let normal_index = has_nor.then(|| Polygons {
+            indices: pick(&mut c.vn, &c.starts),
+            starts,
+        });
+        let positions = take_or_clone(&mut geo.positions, last);
+        let (triangles, triangle_polygon) = triangulate(&positions, &polygons);
+        let span = span.map(|mut span| {
             span.end = span.end.min(self.text_len as u32);
             SrcSpan {
                 file: self.file,
@@ -492,22 +506,22 @@ impl Builder {
             name: Some(name.to_string()),
             coord_name: None,
             node: Some(node),
-            positions: scan.positions.clone(),
+            positions,
             polygons,
             triangles,
             triangle_polygon,
             tex_coords: if has_tex {
-                scan.tex_coords.clone()
+                take_or_clone(&mut geo.tex_coords, last)
             } else {
                 Vec::new()
             },
-            tex_coord_index: has_tex.then_some(tex),
+            tex_coord_index,
             normals: if has_nor {
-                scan.normals.clone()
+                take_or_clone(&mut geo.normals, last)
             } else {
                 Vec::new()
             },
-            normal_index: has_nor.then_some(nor),
+            normal_index,
             normal_per_vertex: true,
             ccw: true,
             // OBJ says nothing about back faces: show both sides.
@@ -524,125 +538,418 @@ impl Builder {
     }
 }
 
-/// One corner of a face: the file's 0-based position, texture coordinate and normal numbers.
-#[derive(Debug, Clone, Copy)]
-struct Corner {
-    v: u32,
-    vt: Option<u32>,
-    vn: Option<u32>,
+/// The last user takes the list, the others get a copy.
+fn take_or_clone<T: Clone>(v: &mut Vec<T>, last: bool) -> Vec<T> {
+    if last { std::mem::take(v) } else { v.clone() }
 }
 
-/// A kept face (three corners or more).
-#[derive(Debug)]
-struct Face {
-    corners: Vec<Corner>,
-    /// The `f` line.
-    span: Span,
-    /// The `o`/`g` line in effect, if any.
+/// The scan's lists, handed out to the meshes.
+struct Geometry {
+    positions: Vec<DVec3>,
+    tex_coords: Vec<DVec2>,
+    normals: Vec<DVec3>,
+    corners: Corners,
+    /// Meshes still to be made: the last one takes the lists instead of copying them.
+    meshes_left: usize,
+}
+
+impl Geometry {
+    fn from_scan(scan: Scan, meshes: usize) -> Geometry {
+        Geometry {
+            positions: scan.positions,
+            tex_coords: scan.tex_coords,
+            normals: scan.normals,
+            corners: scan.corners,
+            meshes_left: meshes,
+        }
+    }
+}
+
+/// The corners of `faces` (ranges of face numbers) of one index array, concatenated.
+fn gather(src: &[u32], starts: &[u32], faces: &[Range<usize>]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(corner_count(starts, faces));
+    for r in faces {
+        out.extend_from_slice(&src[starts[r.start] as usize..starts[r.end] as usize]);
+    }
+    out
+}
+
+/// The polygon starts of `faces` concatenated, from 0, with the final entry.
+fn gather_starts(starts: &[u32], faces: &[Range<usize>]) -> Vec<u32> {
+    let mut out = Vec::with_capacity(faces.iter().map(|r| r.len()).sum::<usize>() + 1);
+    out.push(0u32);
+    for r in faces {
+        let base = out[out.len() - 1];
+        let from = starts[r.start];
+        out.extend(
+            starts[r.start + 1..=r.end]
+                .iter()
+                .map(|&s| base + (s - from)),
+        );
+    }
+    out
+}
+
+/// The number of corners of `faces`.
+fn corner_count(starts: &[u32], faces: &[Range<usize>]) -> usize {
+    faces
+        .iter()
+        .map(|r| (starts[r.end] - starts[r.start]) as usize)
+        .sum()
+}
+
+/// How many corners of `faces` have an index in `src` (an attribute array, empty when no
+/// corner of the file has the attribute).
+fn present(src: &[u32], starts: &[u32], faces: &[Range<usize>]) -> usize {
+    if src.is_empty() {
+        return 0;
+    }
+    faces
+        .iter()
+        .map(|r| {
+            src[starts[r.start] as usize..starts[r.end] as usize]
+                .iter()
+                .filter(|&&i| i != MISSING)
+                .count()
+        })
+        .sum()
+}
+
+/// No texture coordinate or normal at this corner.
+const MISSING: u32 = u32::MAX;
+/// An index too large for `u32`: always out of range; its value is read again from the text
+/// when the error is reported.
+const HUGE: u32 = u32::MAX - 1;
+
+/// Every kept face's corners, in file order, as the file's 0-based numbers: the polygons of
+/// the meshes to be, before they are cut into objects.
+struct Corners {
+    v: Vec<u32>,
+    /// Texture coordinate numbers: empty while no corner has one, then one per corner
+    /// ([`MISSING`] where a corner has none).
+    vt: Vec<u32>,
+    /// Normal numbers, kept like `vt`.
+    vn: Vec<u32>,
+    /// Where each face starts in the arrays, plus a final entry: the end.
+    starts: Vec<u32>,
+}
+
+impl Default for Corners {
+    fn default() -> Corners {
+        Corners {
+            v: Vec::new(),
+            vt: Vec::new(),
+            vn: Vec::new(),
+            starts: vec![0],
+        }
+    }
+}
+
+impl Corners {
+    fn face_count(&self) -> usize {
+        self.starts.len().saturating_sub(1)
+    }
+
+    fn lens(&self) -> [usize; 3] {
+        [self.v.len(), self.vt.len(), self.vn.len()]
+    }
+
+    /// Appends one corner: position, texture coordinate and normal numbers.
+    fn push(&mut self, [v, vt, vn]: [u32; 3]) {
+        self.v.push(v);
+        let n = self.v.len();
+        for (list, i) in [(&mut self.vt, vt), (&mut self.vn, vn)] {
+            if i != MISSING {
+                // The first corner with the attribute: the earlier ones had none.
+                list.resize(n - 1, MISSING);
+                list.push(i);
+            } else if !list.is_empty() {
+                list.push(MISSING);
+            }
+        }
+    }
+
+    /// Drops the corners pushed since `lens` was taken (a face that turned out bad).
+    fn truncate(&mut self, [v, vt, vn]: [usize; 3]) {
+        self.v.truncate(v);
+        self.vt.truncate(vt);
+        self.vn.truncate(vn);
+    }
+
+    /// The face a corner belongs to, and the corner's place in it.
+    fn locate(&self, corner: usize) -> (usize, usize) {
+        let face = self
+            .starts
+            .partition_point(|&s| s as usize <= corner)
+            .saturating_sub(1);
+        (face, corner - self.starts[face] as usize)
+    }
+}
+
+/// Consecutive faces with no structure line (`o`, `g`, `usemtl`, `mtllib`) between them.
+struct Run {
+    /// Face numbers.
+    faces: Range<usize>,
+    /// The first and the last face line.
+    first: Span,
+    last: Span,
+    /// The `o`/`g` line in effect.
     object_span: Option<Span>,
 }
 
-/// A corner index waiting for the range check at the end of the file (OBJ allows forward
-/// references to vertices written later).
-struct Pending {
+/// An index past the end of its list, found when the file has been read.
+struct OutOfRange {
     face: usize,
+    corner: usize,
     slot: usize,
-    index: i64,
-    span: Span,
+    index: u32,
 }
 
-/// Our own line-by-line reading of the numbers and checks of the file.
+/// One line of the text, without its comment and line end, for spans.
+struct Line<'a> {
+    start: usize,
+    text: &'a str,
+}
+
+impl Line<'_> {
+    /// The line without trailing blanks.
+    fn span(&self) -> Span {
+        Span::new(self.start, self.start + self.text.trim_end().len())
+    }
+
+    /// `len` bytes from `offset` in the line.
+    fn at(&self, offset: usize, len: usize) -> Span {
+        Span::new(self.start + offset, self.start + offset + len)
+    }
+}
+
+/// The whitespace-separated words of a line (ASCII whitespace, as `split_ascii_whitespace`),
+/// with their byte offsets in the line.
+#[derive(Clone)]
+struct Words<'a> {
+    line: &'a str,
+    at: usize,
+}
+
+impl<'a> Words<'a> {
+    fn new(line: &'a str) -> Words<'a> {
+        Words { line, at: 0 }
+    }
+}
+
+impl<'a> Iterator for Words<'a> {
+    type Item = (usize, &'a str);
+
+    fn next(&mut self) -> Option<(usize, &'a str)> {
+        let b = self.line.as_bytes();
+        let mut i = self.at;
+        while i < b.len() && b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        let start = i;
+        while i < b.len() && !b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        self.at = i;
+        // Both ends sit next to ASCII bytes (or the line's ends): char boundaries.
+        (start < i).then(|| (start, &self.line[start..i]))
+    }
+}
+
+/// A finite number, as `f64` reads it (so the bits are those of the text's decimal).
+fn parse_number(w: &str) -> Option<f64> {
+    w.parse::<f64>().ok().filter(|x| x.is_finite())
+}
+
+/// A whole number as `i64` reads it; plain digits take a short way.
+fn parse_index(w: &str) -> Option<i64> {
+    let b = w.as_bytes();
+    if !b.is_empty() && b.len() <= 18 && b.iter().all(u8::is_ascii_digit) {
+        Some(b.iter().fold(0i64, |a, &d| a * 10 + i64::from(d - b'0')))
+    } else {
+        w.parse::<i64>().ok()
+    }
+}
+
+/// What the numbers of the three index slots of a corner name.
+const SLOTS: [(&str, &str); 3] = [
+    ("vertex", "v"),
+    ("texture coordinate", "vt"),
+    ("normal", "vn"),
+];
+
+/// Our own line-by-line reading of the geometry and checks of the file.
 #[derive(Default)]
 struct Scan {
     positions: Vec<DVec3>,
     tex_coords: Vec<DVec2>,
     normals: Vec<DVec3>,
-    faces: Vec<Face>,
-    faces_before_first_name: bool,
+    corners: Corners,
+    runs: Vec<Run>,
+    /// The text `tobj` reads: the structure lines and a stand-in face per run.
+    structure: String,
     mtllib_span: Option<Span>,
     diags: Diagnostics,
     errors: usize,
-    pending: Vec<Pending>,
     ignored_points: usize,
     ignored_lines: usize,
     first_ignored: Option<Span>,
-}
-
-/// Splits a line into whitespace-separated words with their byte offsets in the line.
-fn words(line: &str) -> impl Iterator<Item = (usize, &str)> {
-    line.split_ascii_whitespace()
-        .map(move |w| (w.as_ptr() as usize - line.as_ptr() as usize, w))
+    /// The `o`/`g` line in effect.
+    object_span: Option<Span>,
+    /// Whether the last face line kept is the last structure-relevant line.
+    in_run: bool,
+    /// Face numbers whose lines are wanted (sorted), the next one to look for, and the lines
+    /// found: the second scan of the error path.
+    locate: Vec<usize>,
+    locate_at: usize,
+    located: Vec<(usize, Span)>,
 }
 
 impl Scan {
-    fn run(text: &str, file: FileId) -> Scan {
-        let mut s = Scan::default();
-        let mut seen_name = false;
-        let mut object_span = None;
+    /// Reads the text; `locate` lists (sorted) the face numbers whose lines to keep.
+    fn run(text: &str, file: FileId, locate: &[usize]) -> Scan {
+        let mut s = Scan {
+            structure: String::from("v 0 0 0\n"),
+            locate: locate.to_vec(),
+            ..Scan::default()
+        };
         let mut offset = 0usize;
         for raw in text.split_inclusive('\n') {
             let start = offset;
             offset += raw.len();
-            let line = raw.split('#').next().unwrap_or("");
-            let line = line.trim_end_matches(['\r', '\n']);
-            let mut ws = words(line);
-            let Some((_, key)) = ws.next() else {
+            let line = raw.find('#').map_or(raw, |i| &raw[..i]);
+            let line = Line {
+                start,
+                text: line.trim_end_matches(['\r', '\n']),
+            };
+            let mut ws = Words::new(line.text);
+            let Some((key_at, key)) = ws.next() else {
                 continue;
             };
-            let line_span = Span::new(start, start + line.trim_end().len());
-            let args: Vec<(Span, &str)> = ws
-                .map(|(o, w)| (Span::new(start + o, start + o + w.len()), w))
-                .collect();
             match key {
-                "v" => s.vertex(file, line_span, &args),
+                "v" => s.vertex(file, &line, ws),
                 "vt" => {
-                    if let Some(n) = s.numbers(file, line_span, &args, 2, 3, "vt", "u v [w]") {
+                    if let Some(n) = s.numbers::<3>(file, &line, ws, 2, "vt", "u v [w]") {
                         s.tex_coords.push(DVec2::new(n[0], n[1]));
                     }
                 }
                 "vn" => {
-                    if let Some(n) = s.numbers(file, line_span, &args, 3, 3, "vn", "x y z") {
+                    if let Some(n) = s.numbers::<3>(file, &line, ws, 3, "vn", "x y z") {
                         s.normals.push(DVec3::new(n[0], n[1], n[2]));
                     }
                 }
-                "f" => s.face(file, line_span, &args, object_span, seen_name),
+                "f" => s.face(file, &line, ws),
                 "l" | "p" => {
                     if key == "l" {
                         s.ignored_lines += 1;
                     } else {
                         s.ignored_points += 1;
                     }
-                    s.first_ignored.get_or_insert(line_span);
+                    s.first_ignored.get_or_insert(line.span());
                 }
-                "o" | "g" => {
-                    seen_name = true;
-                    object_span = Some(line_span);
-                }
-                "mtllib" => {
-                    s.mtllib_span.get_or_insert(line_span);
+                "o" | "g" | "mtllib" | "usemtl" => {
+                    let rest = line.text[key_at + key.len()..].trim();
+                    match key {
+                        "o" | "g" => s.object_span = Some(line.span()),
+                        "mtllib" => {
+                            s.mtllib_span.get_or_insert(line.span());
+                        }
+                        _ if rest.is_empty() => {
+                            s.error(
+                                Diagnostic::error("a `usemtl` line without a material name")
+                                    .with_code("obj::bad-usemtl")
+                                    .with_label(file, line.span(), "no name")
+                                    .with_help(
+                                        "write `usemtl NAME`, NAME a material of the `mtllib` file",
+                                    ),
+                            );
+                            continue;
+                        }
+                        _ => {}
+                    }
+                    // One space after the keyword: `tobj` splits `usemtl` and `mtllib` there.
+                    s.structure.push_str(key);
+                    s.structure.push(' ');
+                    s.structure.push_str(rest);
+                    s.structure.push('\n');
+                    s.in_run = false;
                 }
                 _ => {}
             }
         }
-        s.check_pending(file);
-        if s.errors > MAX_ERRORS {
-            let more = s.errors - MAX_ERRORS;
-            s.diags.push(Diagnostic::note(format!(
+        s
+    }
+
+    /// The checks that need the whole file: indices past the end of their lists, located by a
+    /// second scan (on this error path only); then the notes.
+    fn finish(&mut self, text: &str, file: FileId) {
+        let counts = [
+            self.positions.len(),
+            self.tex_coords.len(),
+            self.normals.len(),
+        ];
+        let c = &self.corners;
+        let lists = [&c.v, &c.vt, &c.vn];
+        let in_range = |slot: usize, i: u32| i == MISSING || (i as usize) < counts[slot];
+        let all_fine = (0..3).all(|slot| lists[slot].iter().all(|&i| in_range(slot, i)));
+        if !all_fine {
+            let room = MAX_ERRORS.saturating_sub(self.errors);
+            let mut shown: Vec<OutOfRange> = Vec::new();
+            let mut count = 0usize;
+            for k in 0..c.v.len() {
+                for (slot, list) in lists.iter().enumerate() {
+                    if let Some(&i) = list.get(k)
+                        && !in_range(slot, i)
+                    {
+                        count += 1;
+                        if shown.len() < room {
+                            let (face, corner) = c.locate(k);
+                            shown.push(OutOfRange {
+                                face,
+                                corner,
+                                slot,
+                                index: i,
+                            });
+                        }
+                    }
+                }
+            }
+            // The file is in error: its geometry is not needed any more.
+            self.corners = Corners::default();
+            self.positions = Vec::new();
+            self.tex_coords = Vec::new();
+            self.normals = Vec::new();
+            let mut faces: Vec<usize> = shown.iter().map(|e| e.face).collect();
+            faces.dedup();
+            let again = Scan::run(text, file, &faces);
+            for e in &shown {
+                let line = again
+                    .located
+                    .iter()
+                    .find(|(f, _)| *f == e.face)
+                    .map(|&(_, l)| l);
+                let d = out_of_range(file, text, line, e, counts[e.slot]);
+                self.error(d);
+            }
+            self.errors += count - shown.len();
+        }
+        if self.errors > MAX_ERRORS {
+            let more = self.errors - MAX_ERRORS;
+            self.diags.push(Diagnostic::note(format!(
                 "{more} more error(s) in this file not shown"
             )));
         }
-        if s.ignored_points + s.ignored_lines > 0 {
+        if self.ignored_points + self.ignored_lines > 0 {
             let mut d = Diagnostic::warning(format!(
                 "{} point(s) and {} line(s) ignored: only faces are modelled",
-                s.ignored_points, s.ignored_lines
+                self.ignored_points, self.ignored_lines
             ))
             .with_code("obj::not-a-face");
-            if let Some(sp) = s.first_ignored {
+            if let Some(sp) = self.first_ignored {
                 d = d.with_label(file, sp, "the first one");
             }
-            s.diags.push(d);
+            self.diags.push(d);
         }
-        s
     }
 
     fn error(&mut self, d: Diagnostic) {
@@ -652,41 +959,39 @@ impl Scan {
         }
     }
 
-    /// Parses `min..=max` numbers after a keyword; reports the first bad one.
-    #[allow(clippy::too_many_arguments)]
-    fn numbers(
+    /// Parses `min..=MAX` numbers after a keyword (words past `MAX` are ignored); reports the
+    /// first bad one.
+    fn numbers<const MAX: usize>(
         &mut self,
         file: FileId,
-        line: Span,
-        args: &[(Span, &str)],
+        line: &Line,
+        words: Words,
         min: usize,
-        max: usize,
         key: &str,
         form: &str,
-    ) -> Option<Vec<f64>> {
-        let mut out = Vec::with_capacity(args.len());
-        for &(span, w) in args.iter().take(max) {
-            match w.parse::<f64>() {
-                Ok(x) if x.is_finite() => out.push(x),
-                _ => {
-                    self.error(
-                        Diagnostic::error(format!("`{w}` is not a number"))
-                            .with_code("obj::bad-number")
-                            .with_label(file, span, "expected a number")
-                            .with_help(format!("a `{key}` line is `{key} {form}`")),
-                    );
-                    return None;
-                }
-            }
+    ) -> Option<[f64; MAX]> {
+        let mut out = [0.0; MAX];
+        let mut n = 0;
+        for (offset, w) in words.take(MAX) {
+            let Some(x) = parse_number(w) else {
+                self.error(
+                    Diagnostic::error(format!("`{w}` is not a number"))
+                        .with_code("obj::bad-number")
+                        .with_label(file, line.at(offset, w.len()), "expected a number")
+                        .with_help(format!("a `{key}` line is `{key} {form}`")),
+                );
+                return None;
+            };
+            out[n] = x;
+            n += 1;
         }
-        if out.len() < min {
+        if n < min {
             self.error(
                 Diagnostic::error(format!(
-                    "a `{key}` line needs {min} numbers, this one has {}",
-                    out.len()
+                    "a `{key}` line needs {min} numbers, this one has {n}"
                 ))
                 .with_code("obj::missing-number")
-                .with_label(file, line, "too few numbers")
+                .with_label(file, line.span(), "too few numbers")
                 .with_help(format!("a `{key}` line is `{key} {form}`")),
             );
             return None;
@@ -694,56 +999,67 @@ impl Scan {
         Some(out)
     }
 
-    fn vertex(&mut self, file: FileId, line: Span, args: &[(Span, &str)]) {
+    fn vertex(&mut self, file: FileId, line: &Line, words: Words) {
         // x y z, x y z w, or x y z r g b (a vertex colour, ignored).
-        if args.len() == 5 || args.len() > 6 {
+        let n = words.clone().count();
+        if n == 5 || n > 6 {
             self.error(
                 Diagnostic::error(format!(
-                    "a `v` line has 3, 4 or 6 numbers, this one has {}",
-                    args.len()
+                    "a `v` line has 3, 4 or 6 numbers, this one has {n}"
                 ))
                 .with_code("obj::bad-vertex")
-                .with_label(file, line, "here")
+                .with_label(file, line.span(), "here")
                 .with_help("write `v x y z`, `v x y z w` or `v x y z r g b`"),
             );
             // Keep the numbering of later vertices right.
             self.positions.push(DVec3::ZERO);
             return;
         }
-        let Some(n) = self.numbers(file, line, args, 3, args.len().max(3), "v", "x y z [w]") else {
+        let Some(x) = self.numbers::<6>(file, line, words.clone(), 3, "v", "x y z [w]") else {
             self.positions.push(DVec3::ZERO);
             return;
         };
-        let mut p = DVec3::new(n[0], n[1], n[2]);
-        if n.len() == 4 {
-            if n[3] == 0.0 {
+        let mut p = DVec3::new(x[0], x[1], x[2]);
+        if n == 4 {
+            if x[3] == 0.0 {
+                let weight_span = words
+                    .clone()
+                    .nth(3)
+                    .map_or_else(|| line.span(), |(o, w)| line.at(o, w.len()));
                 self.error(
                     Diagnostic::error("the vertex weight `w` is 0")
                         .with_code("obj::bad-vertex")
-                        .with_label(file, args[3].0, "divides x, y and z")
+                        .with_label(file, weight_span, "divides x, y and z")
                         .with_help("remove the fourth number or make it 1"),
                 );
             } else {
-                p /= n[3];
+                p /= x[3];
             }
         }
         self.positions.push(p);
     }
 
-    fn face(
-        &mut self,
-        file: FileId,
-        line: Span,
-        args: &[(Span, &str)],
-        object_span: Option<Span>,
-        seen_name: bool,
-    ) {
-        let mut corners = Vec::with_capacity(args.len());
-        let face_no = self.faces.len();
+    fn face(&mut self, file: FileId, line: &Line, words: Words) {
+        let counts = [
+            self.positions.len(),
+            self.tex_coords.len(),
+            self.normals.len(),
+        ];
+        let before = self.corners.lens();
         let mut ok = true;
-        for &(span, w) in args {
-            let parts: Vec<&str> = w.split('/').collect();
-            if parts.len() > 3 || parts[0].is_empty() {
+        let mut n = 0usize;
+        for (offset, w) in words {
+            n += 1;
+            let span = line.at(offset, w.len());
+            let mut parts = [""; 3];
+            let mut n_parts = 0usize;
+            for p in w.split('/') {
+                if let Some(slot) = parts.get_mut(n_parts) {
+                    *slot = p;
+                }
+                n_parts += 1;
+            }
+            if n_parts > 3 || parts[0].is_empty() {
                 self.error(
                     Diagnostic::error(format!("`{w}` is not a face corner"))
                         .with_code("obj::bad-corner")
@@ -755,27 +1071,15 @@ impl Scan {
                 ok = false;
                 continue;
             }
-            let mut c = Corner {
-                v: 0,
-                vt: None,
-                vn: None,
-            };
-            let counts = [
-                self.positions.len(),
-                self.tex_coords.len(),
-                self.normals.len(),
-            ];
-            let mut part_off = 0usize;
-            for (slot, part) in parts.iter().enumerate() {
-                let pspan = Span::new(
-                    span.start as usize + part_off,
-                    span.start as usize + part_off + part.len(),
-                );
-                part_off += part.len() + 1;
+            let mut corner = [MISSING; 3];
+            let mut part_at = offset;
+            for (slot, part) in parts[..n_parts].iter().enumerate() {
+                let pspan = line.at(part_at, part.len());
+                part_at += part.len() + 1;
                 if part.is_empty() {
                     continue;
                 }
-                let Ok(x) = part.parse::<i64>() else {
+                let Some(x) = parse_index(part) else {
                     self.error(
                         Diagnostic::error(format!("`{part}` is not an index"))
                             .with_code("obj::bad-corner")
@@ -787,7 +1091,7 @@ impl Scan {
                     ok = false;
                     continue;
                 };
-                let what = ["vertex", "texture coordinate", "normal"][slot];
+                let what = SLOTS[slot].0;
                 if x == 0 {
                     self.error(
                         Diagnostic::error(format!("{what} index 0"))
@@ -821,99 +1125,103 @@ impl Scan {
                 } else {
                     x - 1
                 };
-                self.pending.push(Pending {
-                    face: face_no,
-                    slot,
-                    index: resolved,
-                    span: pspan,
-                });
-                let r = u32::try_from(resolved).unwrap_or(u32::MAX);
-                match slot {
-                    0 => c.v = r,
-                    1 => c.vt = Some(r),
-                    _ => c.vn = Some(r),
-                }
+                corner[slot] = u32::try_from(resolved).map_or(HUGE, |r| r.min(HUGE));
             }
-            corners.push(c);
+            if ok {
+                self.corners.push(corner);
+            }
         }
         if !ok {
-            // Keep pending checks pointing at real faces only.
-            self.pending.retain(|p| p.face != face_no);
+            self.corners.truncate(before);
             return;
         }
-        match corners.len() {
+        match n {
             0 => self.error(
                 Diagnostic::error("a face without corners")
                     .with_code("obj::bad-corner")
-                    .with_label(file, line, "here")
+                    .with_label(file, line.span(), "here")
                     .with_help("a face is `f v1 v2 v3 …`"),
             ),
             1 | 2 => {
-                self.pending.retain(|p| p.face != face_no);
-                if corners.len() == 1 {
+                self.corners.truncate(before);
+                if n == 1 {
                     self.ignored_points += 1;
                 } else {
                     self.ignored_lines += 1;
                 }
-                self.first_ignored.get_or_insert(line);
+                self.first_ignored.get_or_insert(line.span());
             }
             _ => {
-                if !seen_name && self.faces.is_empty() {
-                    self.faces_before_first_name = true;
+                let face = self.corners.face_count();
+                self.corners.starts.push(self.corners.v.len() as u32);
+                let span = line.span();
+                match self.runs.last_mut() {
+                    Some(run) if self.in_run => {
+                        run.faces.end = face + 1;
+                        run.last = span;
+                    }
+                    _ => {
+                        self.structure.push_str("f 1 1 1\n");
+                        self.runs.push(Run {
+                            faces: face..face + 1,
+                            first: span,
+                            last: span,
+                            object_span: self.object_span,
+                        });
+                        self.in_run = true;
+                    }
                 }
-                self.faces.push(Face {
-                    corners,
-                    span: line,
-                    object_span,
-                });
+                if self.locate.get(self.locate_at) == Some(&face) {
+                    let whole = Span::new(line.start, line.start + line.text.len());
+                    self.located.push((face, whole));
+                    self.locate_at += 1;
+                }
             }
-        }
-    }
-
-    /// Checks every corner against the final counts (forward references are allowed).
-    fn check_pending(&mut self, file: FileId) {
-        let counts = [
-            self.positions.len(),
-            self.tex_coords.len(),
-            self.normals.len(),
-        ];
-        let pending = std::mem::take(&mut self.pending);
-        for p in pending {
-            let n = counts[p.slot];
-            if p.index >= 0 && (p.index as u64) < n as u64 {
-                continue;
-            }
-            let (what, key) = [
-                ("vertex", "v"),
-                ("texture coordinate", "vt"),
-                ("normal", "vn"),
-            ][p.slot];
-            self.error(
-                Diagnostic::error(format!(
-                    "{what} index {} is out of range: the file has {n} `{key}` line(s)",
-                    p.index + 1
-                ))
-                .with_code("obj::index-out-of-range")
-                .with_label(file, p.span, format!("no {what} {}", p.index + 1))
-                .with_help(format!("{what} indices go from 1 to {n}")),
-            );
         }
     }
 }
 
-/// The text `tobj` reads: comments removed, `l` and `p` lines blanked, line count kept.
-fn filtered_text(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for raw in text.split_inclusive('\n') {
-        let line = raw.split('#').next().unwrap_or("");
-        let line = line.trim_end_matches(['\r', '\n']);
-        let key = line.split_ascii_whitespace().next();
-        if !matches!(key, Some("l") | Some("p")) {
-            out.push_str(line);
+/// The error of an index past the end of its list, at its place in the face's line (`line`,
+/// found by the second scan).
+fn out_of_range(
+    file: FileId,
+    text: &str,
+    line: Option<Span>,
+    e: &OutOfRange,
+    count: usize,
+) -> Diagnostic {
+    let (what, key) = SLOTS[e.slot];
+    // The corner's word, then the slot's part of it.
+    let part = line.and_then(|l| {
+        let line = Line {
+            start: l.start as usize,
+            text: text.get(l.range())?,
+        };
+        let (offset, word) = Words::new(line.text).nth(e.corner + 1)?;
+        let mut at = offset;
+        for (slot, part) in word.split('/').enumerate() {
+            if slot == e.slot {
+                return Some((line.at(at, part.len()), part));
+            }
+            at += part.len() + 1;
         }
-        out.push('\n');
-    }
-    out
+        None
+    });
+    // One past the 0-based number, as written (a huge one is read again from the text).
+    let number = match part {
+        Some((_, written)) if e.index == HUGE => parse_index(written).unwrap_or(i64::MAX),
+        _ => i64::from(e.index) + 1,
+    };
+    Diagnostic::error(format!(
+        "{what} index {number} is out of range: the file has {count} `{key}` line(s)"
+    ))
+    .with_code("obj::index-out-of-range")
+    .with_label(
+        file,
+        part.map_or_else(Span::default, |(span, _)| span),
+        format!("no {what} {number}"),
+    )
+    .with_help(format!("{what} indices go from 1 to {count}"))
 }
 
 /// Reads one `.mtl` library for `tobj`, after repairing the colour lines that `tobj` cannot
