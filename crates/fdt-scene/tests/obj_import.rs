@@ -291,6 +291,153 @@ fn missing_material_library_is_a_warning() {
     assert!(r.contains("m.obj:1:1"), "{r}");
 }
 
+#[test]
+fn usemtl_without_a_name_is_a_located_error() {
+    let (d, r) = parse_err("v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl   # none\nf 1 2 3\n");
+    assert_eq!(d.error_count(), 1, "{r}");
+    assert_eq!(
+        d.iter().next().unwrap().code.as_deref(),
+        Some("obj::bad-usemtl")
+    );
+    assert!(r.contains("bad.obj:4:1"), "{r}");
+    assert!(r.contains("help:"), "{r}");
+}
+
+/// Writes an OBJ and its material library into a temporary folder and reads them.
+fn read_with_mtl(obj_text: &str, mtl_text: &str) -> (Scene, fdt_diag::Diagnostics) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("m.mtl"), mtl_text).unwrap();
+    let path = dir.path().join("head.obj");
+    std::fs::write(&path, obj_text).unwrap();
+    let mut sources = SourceMap::new();
+    match obj::read(&path, &mut sources) {
+        Ok(v) => v,
+        Err(LoadError::Invalid(d)) => panic!("{}", sources.render_all(&d)),
+        Err(e) => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn faces_before_any_object_form_the_stem_object_whatever_their_materials() {
+    let text = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl a\nf 1 2 3\n\
+                usemtl b\nf 3 2 1\ng Eye\nf 1 3 2\n";
+    let (scene, _) = read_with_mtl(text, "newmtl a\nKd 1 0 0\nnewmtl b\nKd 0 1 0\n");
+    let root = scene.node(scene.roots[0]);
+    let names: Vec<_> = root
+        .children
+        .iter()
+        .map(|&c| scene.node(c).name.clone().unwrap())
+        .collect();
+    // Both material runs before `g Eye` belong to the object named after the file.
+    assert_eq!(names, ["head", "Eye"]);
+    let head = scene.find_node("head").unwrap();
+    assert_eq!(scene.node(head).kind, NodeKind::Group(GroupKind::Group));
+    let meshes = scene.meshes_under(head);
+    assert_eq!(meshes.len(), 2);
+    assert_eq!(scene.mesh(meshes[0]).polygons.polygon(0), &[0, 1, 2]);
+    assert_eq!(scene.mesh(meshes[1]).polygons.polygon(0), &[2, 1, 0]);
+    // The material stays in force across `g`: Eye uses `b`.
+    let eye = scene.find_node("Eye").unwrap();
+    let NodeKind::Shape { appearance, .. } = &scene.node(eye).kind else {
+        panic!("Eye is not a shape")
+    };
+    let m = &scene.materials[appearance.material.unwrap().0 as usize];
+    assert_eq!(m.name.as_deref(), Some("b"));
+}
+
+#[test]
+fn indented_and_tab_separated_structure_lines_are_read() {
+    let text = "mtllib\tm.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n  g  Face  # the skin\n\
+                usemtl\tskin\nf 1 2 3\n";
+    let (scene, warnings) = read_with_mtl(text, "newmtl skin\nKd 0.5 0.5 0.5\n");
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let face = scene
+        .find_node("Face")
+        .expect("the object is named without the indent");
+    let NodeKind::Shape { appearance, .. } = &scene.node(face).kind else {
+        panic!("Face is not a shape")
+    };
+    let m = &scene.materials[appearance.material.unwrap().0 as usize];
+    assert_eq!(m.name.as_deref(), Some("skin"));
+    assert_eq!(scene.files_read.len(), 2);
+}
+
+#[test]
+fn indices_past_the_end_are_located_when_the_file_is_read() {
+    // Forward references are fine, so these are known only at the end; each is pointed at.
+    let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n");
+    text.push_str("f 1/1 2/1 3/2  # vt 2 does not exist\n");
+    text.push_str("f 1 2 99999999999\n");
+    text.push_str("f 4 -1 -2\n");
+    let (d, r) = parse_err(&text);
+    assert_eq!(d.error_count(), 3, "{r}");
+    assert!(r.contains("bad.obj:5:13"), "{r}");
+    assert!(
+        r.contains("texture coordinate index 2 is out of range: the file has 1 `vt` line(s)"),
+        "{r}"
+    );
+    // Too large for 32 bits: the number is read again from the text for the message.
+    assert!(r.contains("bad.obj:6:7"), "{r}");
+    assert!(
+        r.contains("vertex index 99999999999 is out of range"),
+        "{r}"
+    );
+    assert!(r.contains("no vertex 99999999999"), "{r}");
+    assert!(r.contains("bad.obj:7:3"), "{r}");
+
+    // More than twenty: the first twenty in file order, after the errors found on the way,
+    // and a count of the rest.
+    let mut text = String::from("v 0 0 0\nv x 0 0\nv 0 1 0\n");
+    for k in 0..30 {
+        text.push_str(&format!("f 1 2 {}\n", 10 + k));
+    }
+    let (d, r) = parse_err(&text);
+    assert_eq!(d.error_count(), 20, "{r}");
+    let first = d.iter().next().unwrap();
+    assert_eq!(first.code.as_deref(), Some("obj::bad-number"));
+    assert!(r.contains("bad.obj:4:7"), "{r}");
+    assert!(r.contains("vertex index 28 is out of range"), "{r}");
+    assert!(!r.contains("vertex index 29 is out of range"), "{r}");
+    assert!(r.contains("11 more error(s) in this file not shown"), "{r}");
+}
+
+proptest! {
+    /// Positions are the `f64` reading of the text, bit for bit, whatever the notation.
+    #[test]
+    fn positions_are_the_f64_reading_of_the_text(
+        values in proptest::collection::vec(
+            (proptest::num::f64::NORMAL | proptest::num::f64::SUBNORMAL | proptest::num::f64::ZERO,
+             0usize..4),
+            3..30,
+        )
+    ) {
+        let words: Vec<String> = values
+            .iter()
+            .map(|&(x, style)| match style {
+                0 => format!("{x}"),
+                1 => format!("{x:e}"),
+                2 => format!("{x:.6}"),
+                _ => format!("{x:.17E}"),
+            })
+            .collect();
+        let mut text = String::new();
+        for w in words.chunks(3).filter(|c| c.len() == 3) {
+            text.push_str(&format!("v {} {} {}\n", w[0], w[1], w[2]));
+        }
+        text.push_str("f 1 1 1\n");
+        let mut sources = SourceMap::new();
+        let file = sources.add("p.obj", text.clone());
+        let (scene, _) = obj::parse(&text, file, "p", None).unwrap();
+        let m = &scene.meshes[0];
+        for (i, w) in words.chunks(3).filter(|c| c.len() == 3).enumerate() {
+            for k in 0..3 {
+                let expected: f64 = w[k].parse().unwrap();
+                prop_assert_eq!(m.positions[i][k].to_bits(), expected.to_bits());
+            }
+        }
+    }
+}
+
 proptest! {
     /// Any mixture of OBJ-looking lines gives a scene or diagnostics, never a panic, and
     /// every polygon index of a scene is in range.
