@@ -771,6 +771,23 @@ fn parse_index(w: &str) -> Option<i64> {
     }
 }
 
+/// A corner word's `/`-separated parts: the ends of the first two (the word's length where
+/// there is no such part) and how many parts there are. Plain numbers keep this off the
+/// stack: the parts are cut from these offsets where they are used.
+fn split_corner(w: &str) -> (usize, usize, usize) {
+    let mut ends = [w.len(); 2];
+    let mut slashes = 0usize;
+    for (i, b) in w.bytes().enumerate() {
+        if b == b'/' {
+            if slashes < 2 {
+                ends[slashes] = i;
+            }
+            slashes += 1;
+        }
+    }
+    (ends[0], ends[1], slashes + 1)
+}
+
 /// What the numbers of the three index slots of a corner name.
 const SLOTS: [(&str, &str); 3] = [
     ("vertex", "v"),
@@ -817,7 +834,11 @@ impl Scan {
         for raw in text.split_inclusive('\n') {
             let start = offset;
             offset += raw.len();
-            let line = raw.find('#').map_or(raw, |i| &raw[..i]);
+            // Lines are short: a plain loop beats a `memchr` set-up here.
+            let line = raw
+                .bytes()
+                .position(|b| b == b'#')
+                .map_or(raw, |i| &raw[..i]);
             let line = Line {
                 start,
                 text: line.trim_end_matches(['\r', '\n']),
@@ -1051,15 +1072,8 @@ impl Scan {
         for (offset, w) in words {
             n += 1;
             let span = line.at(offset, w.len());
-            let mut parts = [""; 3];
-            let mut n_parts = 0usize;
-            for p in w.split('/') {
-                if let Some(slot) = parts.get_mut(n_parts) {
-                    *slot = p;
-                }
-                n_parts += 1;
-            }
-            if n_parts > 3 || parts[0].is_empty() {
+            let (end0, end1, n_parts) = split_corner(w);
+            if n_parts > 3 || end0 == 0 {
                 self.error(
                     Diagnostic::error(format!("`{w}` is not a face corner"))
                         .with_code("obj::bad-corner")
@@ -1072,10 +1086,14 @@ impl Scan {
                 continue;
             }
             let mut corner = [MISSING; 3];
-            let mut part_at = offset;
-            for (slot, part) in parts[..n_parts].iter().enumerate() {
-                let pspan = line.at(part_at, part.len());
-                part_at += part.len() + 1;
+            for slot in 0..n_parts {
+                let (from, to) = match slot {
+                    0 => (0, end0),
+                    1 => (end0 + 1, end1),
+                    _ => (end1 + 1, w.len()),
+                };
+                let part = &w[from..to];
+                let pspan = line.at(offset + from, part.len());
                 if part.is_empty() {
                     continue;
                 }
