@@ -430,8 +430,8 @@ proptest! {
         let (scene, _) = obj::parse(&text, file, "p", None).unwrap();
         let m = &scene.meshes[0];
         for (i, w) in words.chunks(3).filter(|c| c.len() == 3).enumerate() {
-            for k in 0..3 {
-                let expected: f64 = w[k].parse().unwrap();
+            for (k, word) in w.iter().enumerate() {
+                let expected: f64 = word.parse().unwrap();
                 prop_assert_eq!(m.positions[i][k].to_bits(), expected.to_bits());
             }
         }
