@@ -29,7 +29,8 @@
 //!
 //! - [`vrml`]: the project's own VRML97 lexer and parser (`.wrl`, `.wrl.gz`, `.wrz`), with
 //!   DEF/USE, PROTO/EXTERNPROTO expansion, Inline, gzip and error recovery;
-//! - [`obj`]: Wavefront OBJ through `tobj`, vertex numbers kept as the file's;
+//! - [`obj`]: Wavefront OBJ: its own one-pass scan of the geometry (at `f64`, vertex numbers
+//!   kept as the file's), `tobj` for objects, groups, materials and `.mtl` libraries;
 //! - [`gltf_in`]: glTF 2.0 (`.gltf`, `.glb`) through `gltf`, node hierarchy and morph targets.
 //!
 //! Each returns the scene with its warnings, or a [`LoadError`]: an I/O failure (the binary exits
