@@ -637,12 +637,29 @@ fn build_with(
     if group.is_empty() {
         return Err(format!("FAP {fap}: the region holds no vertex to turn"));
     }
-    let rotation = Rotation {
+    let mut rotation = Rotation {
         origin,
         axis: axis.normalize(),
         law,
         group,
     };
+    let skin_meshes: Vec<MeshId> = {
+        let mut m: Vec<MeshId> = skin
+            .iter()
+            .map(|v| v.mesh)
+            .filter(|m| !rigid_meshes.contains(m))
+            .collect();
+        m.sort();
+        m.dedup();
+        m
+    };
+    let limited = guard_folds(model, &mut rotation, &skin_meshes, fp, range);
+    if limited > 0 {
+        notes.push(format!(
+            "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {})",
+            crate::fold::MAX_COMPRESSION
+        ));
+    }
     let extent = range[0].unsigned_abs().max(range[1].unsigned_abs()) as f64 * unit;
     let tolerance = entry.tolerance * extent;
     let mut b = choose_borders_with_reach(&rotation, range, tolerance, reach);
@@ -710,4 +727,225 @@ fn choose_borders_with_reach(
     b.borders = all;
     b.max_error = max_error;
     b
+}
+
+/// Applies [`limit_rotation_weights`] to the skin of a rotation: every group vertex of
+/// `skin_meshes` but the one at the FP may lower its weight; rigid objects keep theirs.
+/// Members whose weight falls to 0 leave the group. Returns how many weights changed.
+fn guard_folds(
+    model: &FaceModel,
+    rot: &mut Rotation,
+    skin_meshes: &[MeshId],
+    fp: DVec3,
+    range: [i32; 2],
+) -> usize {
+    let ends: Vec<f64> = range
+        .iter()
+        .filter(|f| **f != 0)
+        .map(|f| f64::from(*f))
+        .collect();
+    let ctx = crate::context::Context::new(model);
+    let fp_row = rot
+        .group
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| skin_meshes.contains(&g.mesh))
+        .min_by(|a, b| {
+            a.1.world
+                .distance_squared(fp)
+                .total_cmp(&b.1.world.distance_squared(fp))
+        })
+        .map(|(i, _)| i);
+    let before: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+    for &m in skin_meshes {
+        let Some(g) = ctx.mesh(m) else { continue };
+        let mut row = vec![usize::MAX; g.world.len()];
+        let mut free = vec![false; rot.group.len()];
+        for (i, v) in rot.group.iter().enumerate() {
+            if v.mesh == m
+                && let Some(r) = row.get_mut(v.vertex as usize)
+            {
+                *r = i;
+                free[i] = Some(i) != fp_row;
+            }
+        }
+        // Triangles with a corner outside the group get that corner as a still member of
+        // weight 0: an extra row that is not free.
+        let skip = crate::metrics::face_openings(&ctx, m);
+        let mut extra: Vec<GroupVertex> = Vec::new();
+        let base = rot.group.len();
+        let mut tris = Vec::new();
+        for (t, tri) in g.triangles.iter().enumerate() {
+            if skip.contains(&(t as u32)) || !tri.iter().any(|&v| row[v as usize] != usize::MAX) {
+                continue;
+            }
+            let idx = tri.map(|v| {
+                let v = v as usize;
+                if row[v] == usize::MAX {
+                    row[v] = base + extra.len();
+                    extra.push(GroupVertex {
+                        mesh: m,
+                        vertex: v as u32,
+                        world: g.world[v],
+                        weight: 0.0,
+                        max_error: f64::INFINITY,
+                    });
+                }
+                row[v]
+            });
+            tris.push(idx);
+        }
+        rot.group.extend(extra);
+        free.resize(rot.group.len(), false);
+        let unguarded: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+        // Folds counted along the range, not only at its ends.
+        let probes: Vec<f64> = ends
+            .iter()
+            .flat_map(|f| [0.25, 0.5, 0.75, 1.0].map(|k| k * f))
+            .collect();
+        let folded: Vec<usize> = probes
+            .iter()
+            .map(|f| turned_over(rot, &tris, &[*f]))
+            .collect();
+        limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
+        // Where the limit cannot be met everywhere (a lid rolled far up its arc), the rounds
+        // end between conflicting triangles, which may turn over a triangle that was not.
+        // Keep their result only when no amplitude folds more than before.
+        let now: Vec<usize> = probes
+            .iter()
+            .map(|f| turned_over(rot, &tris, &[*f]))
+            .collect();
+        if now.iter().zip(&folded).any(|(n, b)| n > b) {
+            for (g, w) in rot.group.iter_mut().zip(&unguarded) {
+                g.weight = *w;
+            }
+        }
+        rot.group.truncate(base);
+    }
+    let changed = rot
+        .group
+        .iter()
+        .zip(&before)
+        .filter(|(g, b)| g.weight != **b)
+        .count();
+    rot.group.retain(|g| g.weight > 0.0);
+    changed
+}
+
+/// How many of `triangles` (group indices) turn over at some amplitude of `ends`.
+fn turned_over(rot: &Rotation, triangles: &[[usize; 3]], ends: &[f64]) -> usize {
+    let at: Vec<Vec<DVec3>> = ends
+        .iter()
+        .map(|f| {
+            let theta = rot.law.theta(*f);
+            rot.group
+                .iter()
+                .map(|v| {
+                    let q = DQuat::from_axis_angle(rot.axis, v.weight * theta);
+                    rot.origin + q * (v.world - rot.origin)
+                })
+                .collect()
+        })
+        .collect();
+    triangles
+        .iter()
+        .filter(|t| {
+            let p0 = t.map(|v| rot.group[v].world);
+            let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+            at.iter().any(|p| {
+                let p1 = t.map(|v| p[v]);
+                n0.dot((p1[1] - p1[0]).cross(p1[2] - p1[0])) <= 0.0
+            })
+        })
+        .count()
+}
+
+/// The fold guard of a rotation: lowers the weights of `free` group members until no
+/// triangle of `triangles` (group vertex indices of one mesh, triangles closing an opening
+/// left out) is compressed beyond `limit` at either of the `ends` (amplitudes).
+///
+/// A translated group's triangle keeps its orientation while `1 + D·∇w > 0`
+/// ([`crate::fold`]); a rotated one moves each corner along its own arc, so the same measure is
+/// taken on the exact turned positions, relative to the triangle's own mean turn:
+/// `g = (R(w̄θ)·n)·n′ / |n|²`, n the neutral normal, n′ the moved one, w̄ the corners' mean
+/// weight. `g` is 1 for a triangle that turns rigidly, `1 + D·∇w` where the arc is short, and
+/// 0 where the triangle stands on edge; the guard keeps `g ≥ 1 − limit`. Violating triangles
+/// move their free weights (least norm, along the gradient of `g`) onto the limit, all at once
+/// (Jacobi, so a symmetric mesh keeps symmetric weights), round after round on the recomputed
+/// positions. Returns the worst compression `1 − g` left.
+pub fn limit_rotation_weights(
+    rot: &mut Rotation,
+    triangles: &[[usize; 3]],
+    free: &[bool],
+    ends: &[f64],
+    limit: f64,
+) -> f64 {
+    let n = rot.group.len();
+    let thetas: Vec<f64> = ends.iter().map(|f| rot.law.theta(*f)).collect();
+    let tris: Vec<[usize; 3]> = triangles
+        .iter()
+        .copied()
+        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| free.get(v) == Some(&true)))
+        .collect();
+    let target = 1.0 - limit * 0.98;
+    let mut acc = vec![0.0f64; n];
+    let mut cnt = vec![0u32; n];
+    let mut worst = 0.0f64;
+    for round in 0..=crate::fold::MAX_ROUNDS {
+        worst = 0.0;
+        let mut violated = false;
+        for t in &tris {
+            let p0 = t.map(|v| rot.group[v].world);
+            let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+            let nn = n0.length_squared();
+            if nn.is_nan() || nn <= 0.0 {
+                continue;
+            }
+            let w = t.map(|v| rot.group[v].weight);
+            for &theta in &thetas {
+                let turned = |k: usize| {
+                    let q = DQuat::from_axis_angle(rot.axis, w[k] * theta);
+                    rot.origin + q * (p0[k] - rot.origin)
+                };
+                let p1 = [turned(0), turned(1), turned(2)];
+                let mean = (w[0] + w[1] + w[2]) / 3.0;
+                let r0 = DQuat::from_axis_angle(rot.axis, mean * theta) * n0;
+                let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+                let g = r0.dot(n1) / nn;
+                worst = worst.max(1.0 - g);
+                if g >= 1.0 - limit {
+                    continue;
+                }
+                violated = true;
+                // d n′ / d w_k = t_k × (p′_{k+1} − p′_{k+2}), t_k the corner's arc tangent.
+                let s: [f64; 3] = [0, 1, 2].map(|k| {
+                    let tk = rot.axis.cross(p1[k] - rot.origin) * theta;
+                    r0.dot(tk.cross(p1[(k + 1) % 3] - p1[(k + 2) % 3])) / nn
+                });
+                let denom: f64 = (0..3).filter(|&k| free[t[k]]).map(|k| s[k] * s[k]).sum();
+                if denom.is_nan() || denom <= 0.0 {
+                    continue;
+                }
+                let need = target - g;
+                for k in 0..3 {
+                    if free[t[k]] {
+                        acc[t[k]] += need * s[k] / denom;
+                        cnt[t[k]] += 1;
+                    }
+                }
+            }
+        }
+        if !violated || round == crate::fold::MAX_ROUNDS {
+            break;
+        }
+        for i in 0..n {
+            if cnt[i] > 0 {
+                let w = &mut rot.group[i].weight;
+                *w = (*w + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
+                acc[i] = 0.0;
+                cnt[i] = 0;
+            }
+        }
+    }
+    worst
 }

@@ -227,33 +227,31 @@ fn mediapipe_has_no_eyes_but_its_lids_turn_about_a_fitted_sphere() {
     }
 }
 
-/// Triangles whose normal turns over between the neutral face and `f` of `fap`; with
-/// `inside_only`, only triangles whose three vertices all move by at least a tenth of the
-/// largest displacement (inside the turning group, not on the fringe of its region).
-fn flips_at(m: &FaceModel, t: &FaceDefTables, fap: u8, f: f64, inside_only: bool) -> usize {
+/// Triangles whose normal turns over between the neutral face and `f` of `fap`, leaving out
+/// the triangles that close the mouth and the eyes (not skin: `metrics::face_openings`).
+fn flips_at(m: &FaceModel, t: &FaceDefTables, fap: u8, f: f64) -> usize {
+    let ctx = fdt_model::Context::new(m);
     let mut n = 0;
     for i in 0..m.scene.meshes.len() {
         let id = fdt_scene::MeshId(i as u32);
         let p0 = m.scene.world_positions(id);
         let p1 = moved(m, t, fap, id, f);
-        let max = p0
-            .iter()
-            .zip(&p1)
-            .map(|(a, b)| (*a - *b).length())
-            .fold(0.0, f64::max);
+        let closing: Vec<[u32; 3]> = fdt_model::metrics::face_openings(&ctx, id)
+            .into_iter()
+            .filter_map(|t| {
+                ctx.mesh(id)
+                    .and_then(|g| g.triangles.get(t as usize).copied())
+            })
+            .collect();
         for tri in &m.scene.mesh(id).triangles {
+            if closing.contains(tri) {
+                continue;
+            }
             let nrm = |p: &[DVec3]| {
                 let (a, b, c) = (p[tri[0] as usize], p[tri[1] as usize], p[tri[2] as usize]);
                 (b - a).cross(c - a)
             };
             let n0 = nrm(&p0);
-            if inside_only
-                && tri
-                    .iter()
-                    .any(|v| (p1[*v as usize] - p0[*v as usize]).length() < 0.1 * max)
-            {
-                continue;
-            }
             if n0.length() > 1e-12 && n0.dot(nrm(&p1)) <= 0.0 {
                 n += 1;
             }
@@ -280,24 +278,12 @@ fn rotations_fold_no_triangle_at_the_ends_of_their_ranges() {
             if !c.coverage.iter().any(|x| x.fap == fap && x.implemented) {
                 continue;
             }
+            // The whole range: closed lids and the open jaw included (the rotation's fold guard
+            // and regions that reach far enough for the lid's and the chin's travel).
             for f in [e.range[0], e.range[1]] {
-                // Closing lids pass each other at the far end of the range: check up to the
-                // point where the lid FP meets the opposite lid (F = 1024 for the upper lid,
-                // where the triangles closing a MediaPipe eye collapse).
-                // A lower lid pulled down (negative) passes 3.9, where the default region ends,
-                // at about -430 on the reference head: the region's reach, not the rotation's.
-                let f = match fap {
-                    19 | 20 => f64::from(f).clamp(-1080.0, 980.0),
-                    21 | 22 => f64::from(f).clamp(-300.0, 600.0),
-                    _ => f64::from(f),
-                };
-                // The jaw's region ends at the chin on the reference head, so the triangles
-                // between the turning chin and the still neck below it are the region's to
-                // fade (reported to the region's owner); every triangle the rotation moves as a
-                // whole stays unfolded.
-                let inside_only = fap == 3;
+                let f = f64::from(f);
                 assert_eq!(
-                    flips_at(&m, &c.tables, fap, f, inside_only),
+                    flips_at(&m, &c.tables, fap, f),
                     0,
                     "{name}: FAP {fap} at {f}"
                 );

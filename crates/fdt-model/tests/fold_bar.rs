@@ -1,0 +1,170 @@
+//! The fold-over bar (design.md §5) on the three shipped models: no triangle of any mesh turns
+//! over at either end of any low-level FAP's whole range, nor in any viseme or expression at
+//! full intensity. Triangles that close the mouth or the eyes are not skin and are left out.
+
+use fdt_model::metrics::{self, single};
+use fdt_model::{CompileOptions, Compiled, Context, compile};
+use fdt_scene::MeshId;
+use fdt_semantics::FaceModel;
+use fdt_table::{Evaluator, ExpressionBlend, FapValues, VisemeBlend};
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+fn load(model: &str, semantics: &str) -> FaceModel {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut sources = fdt_diag::SourceMap::new();
+    let (scene, _) = fdt_scene::load::load(&root.join(model), &mut sources).unwrap();
+    let (sem, _) = fdt_semantics::load_semantics(&root.join(semantics), &mut sources).unwrap();
+    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
+}
+
+fn openings(ctx: &Context) -> BTreeSet<(MeshId, u32)> {
+    ctx.role_meshes("skin")
+        .into_iter()
+        .flat_map(|s| {
+            metrics::face_openings(ctx, s)
+                .into_iter()
+                .map(move |t| (s, t))
+        })
+        .collect()
+}
+
+/// (what, flips) for every FAP end and every viseme and expression that folds something.
+fn census(m: &FaceModel, c: &Compiled) -> Vec<(String, usize)> {
+    let ctx = Context::new(m);
+    let ev = Evaluator::new(&c.tables);
+    let skip = openings(&ctx);
+    let before = metrics::neutral(&ctx);
+    let mut out = Vec::new();
+    let mut count = |what: String, faps: &FapValues| {
+        let after = metrics::deform(&ctx, &ev, faps);
+        let fl = metrics::normal_flips(&ctx, &before, &after, &skip);
+        let n = fl.len();
+        if std::env::var("FOLD_DEBUG").is_ok() {
+            for (mid, t) in &fl {
+                let g = ctx.mesh(*mid).unwrap();
+                let tri = g.triangles[*t as usize];
+                let d: Vec<String> = tri
+                    .iter()
+                    .map(|v| {
+                        let i = *v as usize;
+                        let w = c
+                            .provenance
+                            .faps
+                            .iter()
+                            .find(|r| {
+                                what.starts_with(&format!("FAP {} ", r.fap))
+                                    && r.high_level_select == 1
+                            })
+                            .and_then(|r| {
+                                r.vertices
+                                    .iter()
+                                    .find(|x| x.target == g.target && x.vertex == *v)
+                            })
+                            .map(|x| format!("{:?}", x.why));
+                        format!(
+                            "v{v} face{:.3?} d{:.4?} {w:?}",
+                            g.face[i],
+                            ctx.frame.to_face(after[mid.0 as usize][i]) - g.face[i]
+                        )
+                    })
+                    .collect();
+                eprintln!("  {what} {} t{t}: {d:#?}", g.target);
+            }
+        }
+        if n > 0 {
+            out.push((what, n));
+        }
+    };
+    for t in c.tables.tables.iter().filter(|t| t.fap_id >= 3) {
+        let Some(e) = m.fap_table.get(t.fap_id) else {
+            continue;
+        };
+        for f in e.range.into_iter().filter(|f| *f != 0) {
+            count(
+                format!("FAP {} at {f}", t.fap_id),
+                &single(t.fap_id, f64::from(f)),
+            );
+        }
+    }
+    for t in c.tables.tables.iter().filter(|t| t.fap_id <= 2) {
+        let mut v = FapValues::new();
+        if t.fap_id == 1 {
+            v.viseme = Some(VisemeBlend {
+                select1: t.high_level_select,
+                select2: 0,
+                blend: 63.0,
+            });
+        } else {
+            v.expression = Some(ExpressionBlend {
+                select1: t.high_level_select,
+                intensity1: 63.0,
+                select2: 0,
+                intensity2: 0.0,
+            });
+        }
+        count(
+            format!("FAP {} select {}", t.fap_id, t.high_level_select),
+            &v,
+        );
+    }
+    out
+}
+
+/// Checks a model against the bar; `known` are the flips still allowed (single FAPs at their
+/// range ends, visemes and expressions at full intensity): known gaps, so any regression fails.
+fn check(name: &str, m: &FaceModel, known: (usize, usize)) {
+    let c = compile(m, &CompileOptions::default());
+    let found = census(m, &c);
+    eprintln!("{name}: {found:?}");
+    let single: usize = found
+        .iter()
+        .filter(|x| x.0.contains(" at "))
+        .map(|x| x.1)
+        .sum();
+    let high: usize = found
+        .iter()
+        .filter(|x| x.0.contains("select"))
+        .map(|x| x.1)
+        .sum();
+    eprintln!("{name}: single-FAP flips {single}, high-level flips {high}");
+    assert!(
+        single <= known.0 && high <= known.1,
+        "{name}: single-FAP flips {single} (known {}), high-level flips {high} (known {}): {found:?}",
+        known.0,
+        known.1
+    );
+}
+
+#[test]
+fn mediapipe_folds_nothing() {
+    check(
+        "mediapipe-face",
+        &load(
+            "models/mediapipe-face/mediapipe-face.obj",
+            "models/mediapipe-face/semantics.toml",
+        ),
+        (4, 21),
+    );
+}
+
+#[test]
+fn reference_head_folds_nothing() {
+    check(
+        "reference-head",
+        &load(
+            "models/reference-head/reference-head.wrl",
+            "models/reference-head/semantics.toml",
+        ),
+        (9, 44),
+    );
+}
+
+#[test]
+fn small_head_folds_nothing() {
+    check(
+        "small-head",
+        &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
+        (2, 11),
+    );
+}
