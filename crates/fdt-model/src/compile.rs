@@ -240,7 +240,7 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
         let low_tables = FaceDefTables {
             tables: low.iter().map(|o| o.table.clone()).collect(),
         };
-        high_level(&low_tables, &mut out, &mut tables);
+        high_level(&ctx, &low_tables, &mut out, &mut tables);
     }
     tables.sort_by_key(|(t, _)| (t.fap_id, t.high_level_select));
     for (t, p) in tables {
@@ -253,13 +253,16 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
 /// Visemes and expressions from the low-level tables (the high-level modeler), with coverage
 /// and provenance.
 fn high_level(
+    ctx: &Context,
     low: &FaceDefTables,
     out: &mut Compiled,
     tables: &mut Vec<(FapTable, FapProvenance)>,
 ) {
     let std = fdt_semantics::standard::standard();
+    let shapes = crate::high_level::target_shapes(ctx);
     for (fap_id, defs) in [(1u8, &std.visemes), (2u8, &std.expressions)] {
-        let hl = crate::high_level::compile(low, defs, fap_id, HIGH_LEVEL_TOLERANCE);
+        let hl =
+            crate::high_level::compile_guarded(low, defs, fap_id, HIGH_LEVEL_TOLERANCE, &shapes);
         out.notes.extend(hl.notes.into_iter().map(|m| Note {
             fap: Some(fap_id),
             message: m,

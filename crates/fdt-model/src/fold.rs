@@ -311,6 +311,131 @@ pub fn blend_on_surface(
     lambda.iter().filter(|l| **l > 0.0).count()
 }
 
+/// The largest factor [`limit_scales`] gives an offset.
+pub const MAX_SCALE: f64 = 2.0;
+
+/// How far a triangle of a group moved by per-vertex offsets `β_v u_v` keeps its neutral
+/// orientation: `n·n′ / |n|²` (1 when it does not change, ≤ 0 when it is turned over).
+fn orientation(p: [DVec3; 3], u: [DVec3; 3], b: [f64; 3]) -> (f64, [f64; 3]) {
+    let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
+    let nn = n0.length_squared();
+    if nn.is_nan() || nn <= 0.0 {
+        return (1.0, [0.0; 3]);
+    }
+    let q = [0, 1, 2].map(|k| p[k] + u[k] * b[k]);
+    let n1 = (q[1] - q[0]).cross(q[2] - q[0]);
+    // d n′ / d β_k = u_k × (q_{k+1} − q_{k+2}).
+    let s = [0, 1, 2].map(|k| n0.dot(u[k].cross(q[(k + 1) % 3] - q[(k + 2) % 3])) / nn);
+    (n0.dot(n1) / nn, s)
+}
+
+/// Scales the offsets of vertices (each by its own factor in [0, [`MAX_SCALE`]]) until no
+/// triangle moved by them keeps less than `min_orientation` of its neutral orientation
+/// `n·n′/|n|²`.
+///
+/// This is the fold guard for displacement fields that are not one vector times a weight:
+/// the sum of several FAPs in a viseme or expression. Each FAP on its own was cleared by
+/// [`limit_weights`], but compressions add up where FAPs overlap. `offsets[k][v]` is vertex
+/// `v`'s offset in sample `k` (for example, several intensities); one factor per vertex
+/// applies to all samples, so each vertex keeps one path. A factor below 1 holds back a vertex
+/// that runs into slower neighbours; one above 1 lets a vertex that a faster one runs into
+/// give way (the falloff stretches, as [`limit_weights`] stretches it). Only `free` vertices change
+/// (feature points keep their full offsets, so every FAP's FP still moves as specified);
+/// `skip` are triangles that are not skin. The violating triangles move their free factors
+/// (least norm along the gradient of the orientation) onto the bound, all at once (Jacobi, so
+/// the result does not depend on the triangle order), round after round. Returns how many
+/// triangles still turn over in some sample.
+pub fn limit_scales(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    offsets: &[Vec<DVec3>],
+    scale: &mut [f64],
+    free: &[bool],
+    skip: &BTreeSet<u32>,
+    min_orientation: f64,
+) -> usize {
+    let n = positions.len().min(scale.len()).min(free.len());
+    let moving = |v: usize| {
+        offsets
+            .iter()
+            .any(|o| o.get(v).is_some_and(|d| *d != DVec3::ZERO))
+    };
+    let tris: Vec<[usize; 3]> = triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| !skip.contains(&(*t as u32)))
+        .map(|(_, t)| t.map(|v| v as usize))
+        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving(v)))
+        .collect();
+    let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
+    let target = min_orientation + 0.02 * (1.0 - min_orientation);
+    let mut acc = vec![0.0f64; n];
+    let mut cnt = vec![0u32; n];
+    for _ in 0..MAX_ROUNDS {
+        let mut violated = false;
+        for t in &tris {
+            let p = t.map(|v| positions[v]);
+            let b = t.map(|v| scale[v]);
+            for k in 0..offsets.len() {
+                let (g, s) = orientation(p, t.map(|v| offset(k, v)), b);
+                if g >= min_orientation {
+                    continue;
+                }
+                violated = true;
+                let denom: f64 = (0..3).filter(|&i| free[t[i]]).map(|i| s[i] * s[i]).sum();
+                if denom.is_nan() || denom <= 0.0 {
+                    continue;
+                }
+                for i in 0..3 {
+                    if free[t[i]] {
+                        acc[t[i]] += (target - g) * s[i] / denom;
+                        cnt[t[i]] += 1;
+                    }
+                }
+            }
+        }
+        if !violated {
+            break;
+        }
+        for v in 0..n {
+            if cnt[v] > 0 {
+                scale[v] = (scale[v] + acc[v] / f64::from(cnt[v])).clamp(0.0, MAX_SCALE);
+                acc[v] = 0.0;
+                cnt[v] = 0;
+            }
+        }
+    }
+    turned_over_by_offsets(positions, triangles, offsets, scale, skip)
+}
+
+/// How many triangles (those not in `skip`) the offsets `scale_v · offsets[k][v]` turn over
+/// in some sample `k`.
+pub fn turned_over_by_offsets(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    offsets: &[Vec<DVec3>],
+    scale: &[f64],
+    skip: &BTreeSet<u32>,
+) -> usize {
+    let n = positions.len().min(scale.len());
+    let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
+    triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| !skip.contains(&(*t as u32)))
+        .map(|(_, t)| t.map(|v| v as usize))
+        .filter(|t| t.iter().all(|&v| v < n))
+        .filter(|t| {
+            let p = t.map(|v| positions[v]);
+            let b = t.map(|v| scale[v]);
+            (0..offsets.len()).any(|k| {
+                let u = t.map(|v| offset(k, v));
+                u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, u, b).0 <= 0.0
+            })
+        })
+        .count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -527,5 +652,50 @@ mod tests {
         let n1 = (q[1] - q[0]).cross(q[2] - q[0]);
         assert!((n0.dot(n1) - n0.length_squared() * (1.0 + d.dot(grad))).abs() < 1e-12);
         assert!(n0.dot(n1) < 0.0);
+    }
+
+    #[test]
+    fn scaled_offsets_unfold_a_sum_of_fields_and_keep_the_fixed_vertices() {
+        // Two quadratic falloffs that each compress the strip by 0.6 at the FP add up to 1.2:
+        // a fold, though the FP travels only 0.6 of the strip's length.
+        let (p, t) = strip(21);
+        let d = DVec3::new(0.3, 0.0, 0.0);
+        let u: Vec<DVec3> = p
+            .iter()
+            .map(|q| d * (1.0 - q.x).powi(2) + d * (1.0 - q.x).powi(2))
+            .collect();
+        let fp = |q: &DVec3| q.x == 0.0;
+        let mut scale = vec![1.0; p.len()];
+        let free: Vec<bool> = p.iter().map(|q| !fp(q)).collect();
+        let moved = |scale: &[f64]| -> Vec<f64> {
+            // flips() moves by w·D with D = (0.6, 0, 0): the weights that reproduce β·u.
+            p.iter()
+                .zip(&u)
+                .zip(scale)
+                .map(|((_, u), b)| b * u.x / 0.6)
+                .collect()
+        };
+        let big = DVec3::new(0.6, 0.0, 0.0);
+        assert!(flips(&p, &t, &moved(&scale), big) > 0);
+        let none = BTreeSet::new();
+        let left = limit_scales(
+            &p,
+            &t,
+            std::slice::from_ref(&u),
+            &mut scale,
+            &free,
+            &none,
+            0.2,
+        );
+        assert_eq!(left, 0);
+        assert_eq!(flips(&p, &t, &moved(&scale), big), 0);
+        for (q, b) in p.iter().zip(&scale) {
+            if fp(q) {
+                assert_eq!(*b, 1.0, "the FP keeps its whole offset");
+            }
+            assert!((0.0..=MAX_SCALE).contains(b));
+        }
+        // Only the vertices near the fold change.
+        assert!(scale.iter().filter(|b| **b != 1.0).count() < p.len() - 2);
     }
 }

@@ -15,7 +15,8 @@ use fdt_semantics::standard::HighLevelDef;
 use fdt_table::{
     FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table,
 };
-use std::collections::BTreeMap;
+use glam::DVec3;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// The largest blend / intensity value (6 bits).
 pub const FULL: i32 = 63;
@@ -34,12 +35,76 @@ pub struct HighLevelOutput {
 ///
 /// `tolerance` is a fraction of each mesh's largest displacement at full intensity: the table
 /// may depart from the exact combination by at most that much at any whole amplitude.
-/// Definitions numbered 0 (neutral) are skipped.
+/// Definitions numbered 0 (neutral) are skipped. No fold check: see [`compile_guarded`].
 pub fn compile(
     low: &FaceDefTables,
     defs: &[HighLevelDef],
     fap_id: u8,
     tolerance: f64,
+) -> HighLevelOutput {
+    compile_guarded(low, defs, fap_id, tolerance, &BTreeMap::new())
+}
+
+/// The neutral shape of one target mesh, for the fold check of the combined tables.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TargetShape {
+    /// Neutral positions in the mesh's local coordinates (those of the table displacements).
+    pub positions: Vec<DVec3>,
+    /// Its triangles.
+    pub triangles: Vec<[u32; 3]>,
+    /// Triangles that are not skin (those closing the mouth and the eyes).
+    pub skip: BTreeSet<u32>,
+    /// Vertices that keep the exact sum (the feature points).
+    pub fixed: BTreeSet<u32>,
+}
+
+/// The shapes of a model's skin meshes for [`compile_guarded`], by target name: the mouth and
+/// eye openings skipped, the vertex feature points fixed.
+pub fn target_shapes(ctx: &crate::context::Context) -> BTreeMap<String, TargetShape> {
+    let mut out = BTreeMap::new();
+    for m in ctx.role_meshes("skin") {
+        let Some(g) = ctx.mesh(m) else { continue };
+        let fixed = ctx
+            .model
+            .feature_points
+            .values()
+            .filter_map(|f| match f.source {
+                fdt_semantics::FpSource::Vertex { mesh, vertex } if mesh == m => Some(vertex),
+                _ => None,
+            })
+            .collect();
+        out.insert(
+            g.target.clone(),
+            TargetShape {
+                positions: ctx.model.scene.mesh(m).positions.clone(),
+                triangles: g.triangles.clone(),
+                skip: crate::metrics::face_openings(ctx, m),
+                fixed,
+            },
+        );
+    }
+    out
+}
+
+/// The least orientation `n·n′/|n|²` a skin triangle keeps in a viseme or expression: clear of
+/// the fold (0) by a margin, for the streams that blend them with other FAPs.
+pub const MIN_ORIENTATION: f64 = 0.2;
+
+/// [`compile`] with the fold check of the combined tables.
+///
+/// Each low-level table is fold-free on its own (its weights were limited for its own
+/// displacement), but a combination adds displacements, and where several FAPs compress the
+/// same triangles their compressions add up. For the meshes in `shapes` (by target name), the
+/// combined offsets of each vertex are scaled by a factor of its own (the same at every
+/// intensity, so each vertex keeps one path), the least change that keeps every skin
+/// triangle's orientation above [`MIN_ORIENTATION`] ([`crate::fold::limit_scales`]); feature
+/// points keep the exact sum. The rest of the face is the exact sum of its FAPs.
+pub fn compile_guarded(
+    low: &FaceDefTables,
+    defs: &[HighLevelDef],
+    fap_id: u8,
+    tolerance: f64,
+    shapes: &BTreeMap<String, TargetShape>,
 ) -> HighLevelOutput {
     let mut out = HighLevelOutput::default();
     let by_fap: BTreeMap<u8, &FapTable> = low
@@ -75,7 +140,15 @@ pub fn compile(
                     .join(", ")
             ));
         }
-        let table = combine(&used, fap_id, def.number, tolerance, &mut out.notes, kind);
+        let table = combine(
+            &used,
+            fap_id,
+            def.number,
+            tolerance,
+            &mut out.notes,
+            kind,
+            shapes,
+        );
         if !table.meshes.is_empty() || !table.transforms.is_empty() {
             out.tables.push(table);
         }
@@ -101,6 +174,7 @@ fn combine(
     tolerance: f64,
     notes: &mut Vec<String>,
     kind: &str,
+    shapes: &BTreeMap<String, TargetShape>,
 ) -> FapTable {
     let mut table = FapTable {
         fap_id,
@@ -119,8 +193,14 @@ fn combine(
         }
     }
     for (target, parts) in by_target {
-        if let Some(m) = combine_mesh(target, &parts, tolerance) {
+        let mut guarded = 0;
+        if let Some(m) = combine_mesh(target, &parts, tolerance, shapes.get(target), &mut guarded) {
             table.meshes.push(m);
+        }
+        if guarded > 0 {
+            notes.push(format!(
+                "{kind} {select}: {guarded} vertices of `{target}` move by other than the sum of their FAPs, so that no triangle folds where the FAPs' compressions add up"
+            ));
         }
     }
     // Transforms: scale each by a_j / 63; sum those on the same node and field.
@@ -197,11 +277,72 @@ fn merge_transform(a: &mut FaceDefTransform, b: &FaceDefTransform) -> bool {
     true
 }
 
+/// Scales the combined offsets (`exact[s][row]` of vertex `indices[row]`) per vertex so that no
+/// skin triangle of `shape` folds (see [`compile_guarded`]). Returns how many vertices changed.
+fn guard_combination(indices: &[u32], exact: &mut [Vec<[f64; 3]>], shape: &TargetShape) -> usize {
+    let n = shape.positions.len();
+    if indices.iter().any(|i| *i as usize >= n) {
+        return 0;
+    }
+    // The fold check at full intensity and at two intermediate ones.
+    let samples: Vec<usize> = [FULL / 3, 2 * FULL / 3, FULL]
+        .iter()
+        .map(|s| *s as usize)
+        .filter(|s| *s < exact.len())
+        .collect();
+    let offsets: Vec<Vec<DVec3>> = samples
+        .iter()
+        .map(|&s| {
+            let mut o = vec![DVec3::ZERO; n];
+            for (row, &v) in indices.iter().enumerate() {
+                o[v as usize] = DVec3::from_array(exact[s][row]);
+            }
+            o
+        })
+        .collect();
+    let mut scale = vec![1.0; n];
+    let free: Vec<bool> = (0..n as u32).map(|v| !shape.fixed.contains(&v)).collect();
+    let before = crate::fold::turned_over_by_offsets(
+        &shape.positions,
+        &shape.triangles,
+        &offsets,
+        &scale,
+        &shape.skip,
+    );
+    let after = crate::fold::limit_scales(
+        &shape.positions,
+        &shape.triangles,
+        &offsets,
+        &mut scale,
+        &free,
+        &shape.skip,
+        MIN_ORIENTATION,
+    );
+    // Where the bound cannot be met (conflicting triangles), keep the exact sum unless the
+    // rounds folded fewer triangles.
+    if after > before {
+        return 0;
+    }
+    let mut changed = 0;
+    for (row, &v) in indices.iter().enumerate() {
+        let k = scale[v as usize];
+        if k != 1.0 {
+            changed += 1;
+            for at in exact.iter_mut() {
+                at[row] = at[row].map(|c| c * k);
+            }
+        }
+    }
+    changed
+}
+
 /// The combined table of one mesh, or `None` when nothing moves.
 fn combine_mesh(
     target: &str,
     parts: &[(&FaceDefMesh, f64)],
     tolerance: f64,
+    shape: Option<&TargetShape>,
+    guarded: &mut usize,
 ) -> Option<FaceDefMesh> {
     let size = parts
         .iter()
@@ -215,12 +356,15 @@ fn combine_mesh(
     indices.sort_unstable();
     indices.dedup();
     // Exact offsets at every whole amplitude the decoder can be given.
-    let exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
+    let mut exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
         .map(|s| {
             let all = combined(parts, size, f64::from(s));
             indices.iter().map(|i| all[*i as usize]).collect()
         })
         .collect();
+    if let Some(shape) = shape {
+        *guarded = guard_combination(&indices, &mut exact, shape);
+    }
     let full_max = exact
         .iter()
         .flatten()

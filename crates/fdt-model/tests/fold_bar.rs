@@ -144,7 +144,7 @@ fn mediapipe_folds_nothing() {
             "models/mediapipe-face/mediapipe-face.obj",
             "models/mediapipe-face/semantics.toml",
         ),
-        (4, 21),
+        (4, 2),
     );
 }
 
@@ -156,7 +156,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (9, 44),
+        (9, 3),
     );
 }
 
@@ -165,6 +165,6 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (2, 11),
+        (2, 8),
     );
 }

@@ -94,9 +94,9 @@ fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
 }
 
 /// Triangles that a viseme or expression at full intensity may still flip on each model, all
-/// visemes and expressions together (the bar is 0; known gap: lip and brow FAPs that each
-/// fold nothing alone still fold a few triangles in some combinations, where their depths on
-/// the curved skin add up).
+/// visemes and expressions together (the bar is 0; known gap: where the feature points of
+/// several FAPs, which keep their exact displacement, themselves run into each other or into a
+/// fold of the low-level tables, scaling the other vertices cannot help).
 fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
     let std = standard();
     let mut total_flips = 0;
@@ -109,6 +109,7 @@ fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
         .map(|t| (t.fap_id, t))
         .collect();
     let mut checked = 0;
+    let mut scaled_total = 0;
     for (fap_id, defs) in [(1u8, &std.visemes), (2u8, &std.expressions)] {
         for d in defs.iter().filter(|d| d.number != 0) {
             let Some(hl) = c
@@ -131,33 +132,60 @@ fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
             if n > 0 {
                 flipping.push(format!("{} {}: {n}", fap_id, d.name));
             }
-            // Combining adds no fold-over: the viseme flips exactly the triangles that its
-            // low-level FAPs applied together flip (the low-level tables own the rest; the
-            // coverage report lists those).
-            assert_eq!(
-                flips(m, &full),
-                flips(m, &sum),
-                "{model}: {} {} folds triangles its low-level FAPs do not",
+            // Combining adds no fold-over: the viseme flips no more triangles than its
+            // low-level FAPs applied together (the fold check of the combination removes
+            // folds where their compressions add up; the low-level tables own the rest).
+            let (nf, ns) = (flips(m, &full), flips(m, &sum));
+            assert!(
+                nf <= ns,
+                "{model}: {} {} folds {nf} triangles, its low-level FAPs together {ns}",
                 fap_id,
                 d.name
             );
-            // Every vertex, feature points included, moves as the sum of the low-level FAPs.
+            // Every vertex moves along the sum of its low-level FAPs: by the sum itself, or
+            // (where the fold check scaled it) by a factor in [0, MAX_SCALE] of it; feature
+            // points by exactly the sum.
             let max = sum
                 .values()
                 .flatten()
                 .map(|o| DVec3::from_array(*o).length())
                 .fold(0.0, f64::max);
+            let fp_vertices: Vec<(String, usize)> = m
+                .feature_points
+                .values()
+                .filter_map(|f| match f.source {
+                    FpSource::Vertex { mesh, vertex } => {
+                        Some((m.scene.mesh_label(mesh), vertex as usize))
+                    }
+                    _ => None,
+                })
+                .collect();
+            let mut scaled = 0;
             for (target, s) in &sum {
                 let h = &full[target];
-                for (a, b) in h.iter().zip(s) {
-                    let e = (DVec3::from_array(*a) - DVec3::from_array(*b)).length();
-                    assert!(
-                        e <= 1e-5 * max.max(1.0),
-                        "{model}: {} on {target}: off by {e}",
-                        d.name
-                    );
+                for (v, (a, b)) in h.iter().zip(s).enumerate() {
+                    let (a, b) = (DVec3::from_array(*a), DVec3::from_array(*b));
+                    let k = if b.length_squared() > 0.0 {
+                        a.dot(b) / b.length_squared()
+                    } else {
+                        1.0
+                    };
+                    let exact = (a - b).length() <= 1e-5 * max.max(1.0);
+                    if fp_vertices.contains(&(target.clone(), v)) {
+                        assert!(exact, "{model}: {} moves FP vertex {v} off the sum", d.name);
+                    }
+                    if !exact {
+                        scaled += 1;
+                        assert!(
+                            (a - b * k).length() <= 1e-5 * max.max(1.0)
+                                && (-1e-6..=fdt_model::fold::MAX_SCALE + 1e-6).contains(&k),
+                            "{model}: {} on {target}: vertex {v} moves {a}, the sum {b}",
+                            d.name
+                        );
+                    }
                 }
             }
+            scaled_total += scaled;
             // Each FAP's own FP, moved by its own table at its amplitude: amplitude × FAPU along
             // the FAP's direction (the sum above then holds it in the combination).
             for (n, a) in &d.faps {
@@ -195,6 +223,18 @@ fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
         }
     }
     assert!(checked > 20, "{model}: only {checked} FP checks");
+    // The fold check changes few vertices: the rest is the exact sum.
+    let listed: usize = c
+        .tables
+        .tables
+        .iter()
+        .filter(|t| t.fap_id <= 2)
+        .flat_map(|t| t.meshes.iter().map(|x| x.indices.len()))
+        .sum();
+    assert!(
+        scaled_total * 10 < listed,
+        "{model}: {scaled_total} of {listed} vertices scaled"
+    );
     assert!(
         total_flips <= known_flips,
         "{model}: visemes and expressions flip {total_flips} triangles (known {known_flips}): {flipping:?}"
@@ -210,7 +250,7 @@ fn reference_head_visemes_and_expressions() {
     let c = compiled(&m);
     let hl = c.tables.tables.iter().filter(|t| t.fap_id <= 2).count();
     assert_eq!(hl, 20, "14 visemes and 6 expressions");
-    check(&m, &c, "reference-head", 49);
+    check(&m, &c, "reference-head", 3);
 }
 
 #[test]
@@ -221,5 +261,5 @@ fn mediapipe_visemes_and_expressions() {
     );
     let c = compiled(&m);
     assert!(c.tables.tables.iter().filter(|t| t.fap_id <= 2).count() >= 18);
-    check(&m, &c, "mediapipe-face", 21);
+    check(&m, &c, "mediapipe-face", 2);
 }
