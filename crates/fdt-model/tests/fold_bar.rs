@@ -144,7 +144,7 @@ fn mediapipe_folds_nothing() {
             "models/mediapipe-face/mediapipe-face.obj",
             "models/mediapipe-face/semantics.toml",
         ),
-        (4, 2),
+        (0, 2),
     );
 }
 
@@ -156,7 +156,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (9, 3),
+        (5, 3),
     );
 }
 

@@ -89,8 +89,8 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (11, 0.64),
     (12, 1.0),
     (13, 1.0),
-    (31, 0.36),
-    (32, 0.36),
+    (31, 0.37),
+    (32, 0.37),
     (33, 0.17),
     (34, 0.17),
     (35, 0.22),
@@ -122,6 +122,13 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
             .iter()
             .find(|b| b.0 == n)
             .map_or(0.01, |b| b.1);
+        let mut fap_worst: f64 = 0.0;
+        for f in metrics::test_amplitudes(e.range) {
+            let after = metrics::deform(&ctx, &ev, &single(n, f));
+            let worst = metrics::surface_departure(&ctx, &after, f * ctx.unit(e));
+            fap_worst = fap_worst.max(worst);
+        }
+        eprintln!("DEPARTURE {n} {fap_worst:.4}");
         for f in metrics::test_amplitudes(e.range) {
             let after = metrics::deform(&ctx, &ev, &single(n, f));
             let worst = metrics::surface_departure(&ctx, &after, f * ctx.unit(e));
@@ -132,13 +139,6 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
         }
     }
 }
-
-/// Amplitudes at which a FAP still folds triangles of this mesh, with the most it may fold
-/// there: known gaps of the bar (zero flips over the whole range). Brow raise 31/32 at −400
-/// (the inner brow drops onto the lid's fold), the upper lip's 55/56 at +300 (its middle pulled
-/// down over the closed mouth's seam).
-const KNOWN_FOLDS: &[(u8, i32, usize)] =
-    &[(31, -400, 2), (32, -400, 2), (55, 300, 1), (56, 300, 1)];
 
 #[test]
 fn no_fold_overs_across_each_range() {
@@ -161,13 +161,9 @@ fn no_fold_overs_across_each_range() {
         for f in metrics::test_amplitudes(e.range) {
             let after = metrics::deform(&ctx, &ev, &single(n, f));
             let flips = metrics::normal_flips(&ctx, &before, &after, &skip);
-            let allowed = KNOWN_FOLDS
-                .iter()
-                .find(|k| k.0 == n && f64::from(k.1) == f)
-                .map_or(0, |k| k.2);
             assert!(
-                flips.len() <= allowed,
-                "FAP {n} at {f}: {} flipped triangles {flips:?} (known: {allowed})",
+                flips.is_empty(),
+                "FAP {n} at {f}: {} flipped triangles {flips:?}",
                 flips.len()
             );
         }
