@@ -311,6 +311,73 @@ pub fn blend_on_surface(
     lambda.iter().filter(|l| **l > 0.0).count()
 }
 
+/// The least orientation `n·n′/|n|²` [`unfold_paths`] leaves a triangle: clear of the fold.
+pub const MIN_PATH_ORIENTATION: f64 = 0.1;
+
+/// The final fold check of one FAP's table on one mesh: where the group's displacement paths
+/// (`paths[r][k]`: vertex `ids[r]` at border `k`, in the frame of `positions`) still turn a
+/// triangle over at some border (what the weight guard and the blend could not prevent: a
+/// group that is not one vector times a weight, the depth a slide adds), each vertex's path is
+/// scaled by a factor of its own ([`limit_scales`], every border alike) until no triangle keeps
+/// less than [`MIN_PATH_ORIENTATION`] of its orientation. `fixed` rows (the FP) keep their
+/// paths. The paths change only when that folds fewer triangles. Returns how many paths
+/// changed.
+pub fn unfold_paths(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    fixed: &[bool],
+    paths: &mut [Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+) -> usize {
+    let n = positions.len();
+    let borders = paths.iter().map(Vec::len).max().unwrap_or(0);
+    let mut offsets = vec![vec![DVec3::ZERO; n]; borders];
+    let mut free = vec![false; n];
+    for (r, &v) in ids.iter().enumerate() {
+        let v = v as usize;
+        if v >= n {
+            continue;
+        }
+        free[v] = !fixed.get(r).copied().unwrap_or(true);
+        for (k, d) in paths.get(r).into_iter().flatten().enumerate() {
+            offsets[k][v] = *d;
+        }
+    }
+    let mut scale = vec![1.0; n];
+    let before = turned_over_by_offsets(positions, triangles, &offsets, &scale, skip);
+    if before == 0 {
+        return 0;
+    }
+    let after = limit_scales(
+        positions,
+        triangles,
+        &offsets,
+        &mut scale,
+        &free,
+        skip,
+        MIN_PATH_ORIENTATION,
+    );
+    if after >= before {
+        return 0;
+    }
+    let mut changed = 0;
+    for (r, &v) in ids.iter().enumerate() {
+        let Some(k) = scale.get(v as usize).copied() else {
+            continue;
+        };
+        if k != 1.0
+            && let Some(p) = paths.get_mut(r)
+        {
+            changed += 1;
+            for d in p.iter_mut() {
+                *d *= k;
+            }
+        }
+    }
+    changed
+}
+
 /// The largest factor [`limit_scales`] gives an offset.
 pub const MAX_SCALE: f64 = 2.0;
 

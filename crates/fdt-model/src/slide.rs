@@ -628,6 +628,14 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3),
         );
         unfolded += blended;
+        unfolded += fold::unfold_paths(
+            &g.face,
+            &g.triangles,
+            &ids,
+            &fixed,
+            &mut surface_paths,
+            &skip,
+        );
         let paths: Vec<Vec<DVec3>> = surface_paths
             .iter()
             .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())

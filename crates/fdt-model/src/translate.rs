@@ -124,10 +124,25 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     for (m, list) in by_mesh {
         let Some(g) = ctx.mesh(m) else { continue };
         let ids: Vec<u32> = list.iter().map(|x| x.0).collect();
-        let paths: Vec<Vec<DVec3>> = list
+        let mut paths: Vec<Vec<DVec3>> = list
             .iter()
             .map(|(_, w, _)| borders.iter().map(|b| dir * (w * f64::from(*b))).collect())
             .collect();
+        // The rigid objects' lower parts blend over a band the region's weight guard does
+        // not see; the final fold check covers every mesh the FAP moves.
+        let fixed: Vec<bool> = list
+            .iter()
+            .map(|(v, _, _)| (m, *v) == reg.fp_vertex)
+            .collect();
+        let skip = crate::metrics::face_openings(ctx, m);
+        let unfolded =
+            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, &skip);
+        if unfolded > 0 {
+            notes.push(format!(
+                "{unfolded} vertices of `{}` move less (or more) than their weight says, where the paths would fold a triangle",
+                g.target
+            ));
+        }
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
             for (v, _, why) in &list {
                 if t.indices.binary_search(v).is_ok() {

@@ -156,7 +156,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (5, 3),
+        (0, 3),
     );
 }
 
@@ -165,6 +165,86 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (2, 8),
+        (0, 8),
     );
+}
+
+#[test]
+#[ignore]
+fn joy_frame_24() {
+    let vals: &[(u8, f64)] = &[
+        (3, 314.0),
+        (4, -89.0),
+        (5, -367.0),
+        (6, 68.0),
+        (7, 68.0),
+        (8, -89.0),
+        (9, -89.0),
+        (10, -367.0),
+        (11, -367.0),
+        (12, 150.0),
+        (13, 150.0),
+        (14, 31.0),
+        (19, 128.0),
+        (20, 128.0),
+        (21, 64.0),
+        (22, 64.0),
+        (41, 115.0),
+        (42, 115.0),
+        (51, -78.0),
+        (52, -367.0),
+        (53, 68.0),
+        (54, 68.0),
+        (55, -78.0),
+        (56, -78.0),
+        (57, -367.0),
+        (58, -367.0),
+        (59, 150.0),
+        (60, 150.0),
+    ];
+    for (model, sem) in [
+        (
+            "models/reference-head/reference-head.wrl",
+            "models/reference-head/semantics.toml",
+        ),
+        ("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
+    ] {
+        let m = load(model, sem);
+        let c = compile(&m, &CompileOptions::default());
+        let ctx = Context::new(&m);
+        let ev = Evaluator::new(&c.tables);
+        let mut v = FapValues::new();
+        for (f, a) in vals {
+            v.set(*f, *a);
+        }
+        let before = metrics::neutral(&ctx);
+        let after = metrics::deform(&ctx, &ev, &v);
+        let skip = openings(&ctx);
+        let all = metrics::normal_flips(&ctx, &before, &after, &BTreeSet::new());
+        let skin = metrics::normal_flips(&ctx, &before, &after, &skip);
+        eprintln!("{model}: all {} skin {}", all.len(), skin.len());
+        for (mid, t) in &all {
+            let g = ctx.mesh(*mid).unwrap();
+            let tri = g.triangles[*t as usize];
+            let culprits: Vec<u8> = vals
+                .iter()
+                .filter(|(f, _)| {
+                    let mut one = FapValues::new();
+                    one.set(*f, vals.iter().find(|x| x.0 == *f).unwrap().1);
+                    let a1 = metrics::deform(&ctx, &ev, &one);
+                    metrics::normal_flips(&ctx, &before, &a1, &BTreeSet::new())
+                        .contains(&(*mid, *t))
+                })
+                .map(|x| x.0)
+                .collect();
+            eprintln!(
+                "  {} t{t} opening {} {:?} face {:?}",
+                g.target,
+                skip.contains(&(*mid, *t)),
+                tri,
+                tri.map(|v| g.face[v as usize])
+            );
+            let _ = culprits;
+        }
+    }
 }
