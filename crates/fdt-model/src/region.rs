@@ -510,6 +510,10 @@ fn end_displacements(ctx: &Context, entry: &FapImpl, fp_vertex: (MeshId, u32)) -
     ds
 }
 
+/// The tighter compression limits a region's weights are taken to, in turn, after
+/// [`fold::MAX_COMPRESSION`], as far as the region leaves room for them.
+pub const MARGIN_LADDER: &[f64] = &[0.3, 0.25, 0.2];
+
 /// Applies the fold guard ([`fold::limit_weights`]) to a region's weights, mesh by mesh, for the
 /// displacement at both ends of the entry's range. Returns how many weights changed; members
 /// whose weight falls to 0 leave the region.
@@ -538,7 +542,7 @@ fn limit_folds(
         }
         let skip = crate::metrics::face_openings(ctx, m);
         let before = w.clone();
-        fold::limit_weights(
+        let mut left = fold::limit_weights(
             &g.world,
             &g.triangles,
             &mut w,
@@ -547,6 +551,28 @@ fn limit_folds(
             &skip,
             fold::MAX_COMPRESSION,
         );
+        // Then as much margin as the region affords: FAPs that act together (the lip FAPs of
+        // a stream, each at a large amplitude) add their compressions. Each step starts from
+        // the last feasible weights and is kept only when it is met.
+        for &limit in MARGIN_LADDER {
+            if left > fold::MAX_COMPRESSION * 1.001 {
+                break;
+            }
+            let mut tighter = w.clone();
+            left = fold::limit_weights(
+                &g.world,
+                &g.triangles,
+                &mut tighter,
+                &free,
+                &ds,
+                &skip,
+                limit,
+            );
+            if left > limit * 1.001 {
+                break;
+            }
+            w = tighter;
+        }
         for v in vertices.iter_mut().filter(|v| v.mesh == m) {
             let i = v.vertex as usize;
             if w[i] != before[i] {

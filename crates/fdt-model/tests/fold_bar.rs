@@ -218,8 +218,36 @@ fn joy_frame_24() {
             v.set(*f, *a);
         }
         let before = metrics::neutral(&ctx);
-        let after = metrics::deform(&ctx, &ev, &v);
         let skip = openings(&ctx);
+        for (name, sub) in [
+            ("lower lip", &[5u8, 10, 11, 52, 57, 58][..]),
+            ("lower lip+jaw", &[3, 5, 10, 11, 52, 57, 58][..]),
+            (
+                "lower lip+corners",
+                &[5, 10, 11, 52, 57, 58, 12, 13, 59, 60][..],
+            ),
+            (
+                "lower lip+corners+jaw",
+                &[3, 5, 10, 11, 52, 57, 58, 12, 13, 59, 60][..],
+            ),
+            ("corners", &[12, 13, 59, 60, 6, 7, 53, 54][..]),
+            ("inner only", &[3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13][..]),
+            (
+                "outer only",
+                &[3, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60][..],
+            ),
+        ] {
+            let mut w = FapValues::new();
+            for (f, a) in vals.iter().filter(|x| sub.contains(&x.0)) {
+                w.set(*f, *a);
+            }
+            let a = metrics::deform(&ctx, &ev, &w);
+            eprintln!(
+                "{model} {name}: {}",
+                metrics::normal_flips(&ctx, &before, &a, &skip).len()
+            );
+        }
+        let after = metrics::deform(&ctx, &ev, &v);
         let all = metrics::normal_flips(&ctx, &before, &after, &BTreeSet::new());
         let skin = metrics::normal_flips(&ctx, &before, &after, &skip);
         eprintln!("{model}: all {} skin {}", all.len(), skin.len());
