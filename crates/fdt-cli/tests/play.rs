@@ -146,12 +146,14 @@ fn xface_streams_play_on_the_reference_head_without_nan() {
 }
 
 // The zero-flip bar of the play issue. Known defect (the modelers issue is open): no FAP folds a
-// triangle on its own in any frame any more (the fold guard), but some frames still fold one or
-// more skin triangles where several lip or brow FAPs add their depths (both heads: `joy`
-// frame 24, 11 triangles on the reference head, 1 on the small head). Run with
+// triangle on its own in any frame (the fold guards), and visemes and expressions are checked
+// as combinations, but a stream's frame is any sum of low-level FAPs: where the inner and outer
+// lip FAPs of the same point add their compressions near the mouth corners some frames still
+// fold a few skin triangles (`joy` frame 24: 4 on the reference head, was 11; 1 on the small
+// head; fdt-model's fold_bar test pins those counts). Run with
 // `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs that do it.
 #[test]
-#[ignore = "known defect: combined lip/brow FAPs fold skin triangles in some frames (modelers issue open)"]
+#[ignore = "known defect: inner and outer lip FAPs together fold a few skin triangles in some frames (modelers issue open)"]
 fn xface_streams_play_on_the_small_head_without_flips() {
     for s in STREAMS {
         check_frames(small(), s, true);
@@ -159,7 +161,7 @@ fn xface_streams_play_on_the_small_head_without_flips() {
 }
 
 #[test]
-#[ignore = "known defect: combined lip/brow FAPs fold skin triangles in some frames (modelers issue open)"]
+#[ignore = "known defect: inner and outer lip FAPs together fold a few skin triangles in some frames (modelers issue open)"]
 fn xface_streams_play_on_the_reference_head_without_flips() {
     for s in STREAMS {
         check_frames(reference(), s, true);

@@ -7,7 +7,9 @@
 //! vertex of the group turns by its weight times that angle. The true path of a vertex is an arc,
 //! the table is piecewise linear in F: [`choose_borders`] splits the amplitude range where
 //! linear interpolation would leave the arc by more than the tolerance (and, for eyelids, where a
-//! chord would cut into the eyeball).
+//! chord would cut into the eyeball). Before that, the skin's weights go through the rotation's
+//! fold guard ([`limit_rotation_weights`]): no skin triangle may be compressed past
+//! [`crate::fold::MAX_COMPRESSION`] at either end of the range.
 
 use crate::pivot::{EyePivot, PivotSource as PivotSource2, Sphere};
 use fdt_scene::{MeshId, Scene};

@@ -14,7 +14,8 @@
 //! surface depths would turn a triangle over at some border, the vertices of that triangle blend
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
-//! skin, and leaves it only where the projected blend still turns a triangle.
+//! skin, and leaves it only where the projected blend still turns a triangle. A last check
+//! ([`fold::unfold_paths`]) scales single vertices' paths where a triangle would still turn.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};

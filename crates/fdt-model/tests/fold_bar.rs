@@ -38,40 +38,7 @@ fn census(m: &FaceModel, c: &Compiled) -> Vec<(String, usize)> {
     let mut out = Vec::new();
     let mut count = |what: String, faps: &FapValues| {
         let after = metrics::deform(&ctx, &ev, faps);
-        let fl = metrics::normal_flips(&ctx, &before, &after, &skip);
-        let n = fl.len();
-        if std::env::var("FOLD_DEBUG").is_ok() {
-            for (mid, t) in &fl {
-                let g = ctx.mesh(*mid).unwrap();
-                let tri = g.triangles[*t as usize];
-                let d: Vec<String> = tri
-                    .iter()
-                    .map(|v| {
-                        let i = *v as usize;
-                        let w = c
-                            .provenance
-                            .faps
-                            .iter()
-                            .find(|r| {
-                                what.starts_with(&format!("FAP {} ", r.fap))
-                                    && r.high_level_select == 1
-                            })
-                            .and_then(|r| {
-                                r.vertices
-                                    .iter()
-                                    .find(|x| x.target == g.target && x.vertex == *v)
-                            })
-                            .map(|x| format!("{:?}", x.why));
-                        format!(
-                            "v{v} face{:.3?} d{:.4?} {w:?}",
-                            g.face[i],
-                            ctx.frame.to_face(after[mid.0 as usize][i]) - g.face[i]
-                        )
-                    })
-                    .collect();
-                eprintln!("  {what} {} t{t}: {d:#?}", g.target);
-            }
-        }
+        let n = metrics::normal_flips(&ctx, &before, &after, &skip).len();
         if n > 0 {
             out.push((what, n));
         }
@@ -116,7 +83,6 @@ fn census(m: &FaceModel, c: &Compiled) -> Vec<(String, usize)> {
 fn check(name: &str, m: &FaceModel, known: (usize, usize)) {
     let c = compile(m, &CompileOptions::default());
     let found = census(m, &c);
-    eprintln!("{name}: {found:?}");
     let single: usize = found
         .iter()
         .filter(|x| x.0.contains(" at "))
@@ -127,7 +93,6 @@ fn check(name: &str, m: &FaceModel, known: (usize, usize)) {
         .filter(|x| x.0.contains("select"))
         .map(|x| x.1)
         .sum();
-    eprintln!("{name}: single-FAP flips {single}, high-level flips {high}");
     assert!(
         single <= known.0 && high <= known.1,
         "{name}: single-FAP flips {single} (known {}), high-level flips {high} (known {}): {found:?}",
@@ -169,9 +134,12 @@ fn small_head_folds_nothing() {
     );
 }
 
+/// Frame 24 of the Xface `joy` stream (tests/fap/xface/joy.fap), its low-level FAP values:
+/// the jaw open, both lips stretched and parted by inner and outer lip FAPs together. Known
+/// gap (the bar is 0): where the inner and outer lip FAPs of the same point add their
+/// compressions near the mouth corners, a few triangles still fold.
 #[test]
-#[ignore]
-fn joy_frame_24() {
+fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
     let vals: &[(u8, f64)] = &[
         (3, 314.0),
         (4, -89.0),
@@ -202,12 +170,17 @@ fn joy_frame_24() {
         (59, 150.0),
         (60, 150.0),
     ];
-    for (model, sem) in [
+    for (model, sem, known) in [
         (
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
+            4,
         ),
-        ("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
+        (
+            "tests/heads/small-head.wrl",
+            "tests/heads/small-head.toml",
+            1,
+        ),
     ] {
         let m = load(model, sem);
         let c = compile(&m, &CompileOptions::default());
@@ -218,61 +191,19 @@ fn joy_frame_24() {
             v.set(*f, *a);
         }
         let before = metrics::neutral(&ctx);
-        let skip = openings(&ctx);
-        for (name, sub) in [
-            ("lower lip", &[5u8, 10, 11, 52, 57, 58][..]),
-            ("lower lip+jaw", &[3, 5, 10, 11, 52, 57, 58][..]),
-            (
-                "lower lip+corners",
-                &[5, 10, 11, 52, 57, 58, 12, 13, 59, 60][..],
-            ),
-            (
-                "lower lip+corners+jaw",
-                &[3, 5, 10, 11, 52, 57, 58, 12, 13, 59, 60][..],
-            ),
-            ("corners", &[12, 13, 59, 60, 6, 7, 53, 54][..]),
-            ("inner only", &[3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13][..]),
-            (
-                "outer only",
-                &[3, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60][..],
-            ),
-        ] {
-            let mut w = FapValues::new();
-            for (f, a) in vals.iter().filter(|x| sub.contains(&x.0)) {
-                w.set(*f, *a);
-            }
-            let a = metrics::deform(&ctx, &ev, &w);
-            eprintln!(
-                "{model} {name}: {}",
-                metrics::normal_flips(&ctx, &before, &a, &skip).len()
-            );
-        }
         let after = metrics::deform(&ctx, &ev, &v);
-        let all = metrics::normal_flips(&ctx, &before, &after, &BTreeSet::new());
-        let skin = metrics::normal_flips(&ctx, &before, &after, &skip);
-        eprintln!("{model}: all {} skin {}", all.len(), skin.len());
-        for (mid, t) in &all {
-            let g = ctx.mesh(*mid).unwrap();
-            let tri = g.triangles[*t as usize];
-            let culprits: Vec<u8> = vals
-                .iter()
-                .filter(|(f, _)| {
-                    let mut one = FapValues::new();
-                    one.set(*f, vals.iter().find(|x| x.0 == *f).unwrap().1);
-                    let a1 = metrics::deform(&ctx, &ev, &one);
-                    metrics::normal_flips(&ctx, &before, &a1, &BTreeSet::new())
-                        .contains(&(*mid, *t))
-                })
-                .map(|x| x.0)
-                .collect();
-            eprintln!(
-                "  {} t{t} opening {} {:?} face {:?}",
-                g.target,
-                skip.contains(&(*mid, *t)),
-                tri,
-                tri.map(|v| g.face[v as usize])
+        let n = metrics::normal_flips(&ctx, &before, &after, &openings(&ctx)).len();
+        assert!(
+            n <= known,
+            "{model}: joy frame 24 folds {n} (known {known})"
+        );
+        // Each FAP alone folds nothing: what folds is the sum.
+        for (f, a) in vals {
+            let after = metrics::deform(&ctx, &ev, &single(*f, *a));
+            assert!(
+                metrics::normal_flips(&ctx, &before, &after, &openings(&ctx)).is_empty(),
+                "{model}: FAP {f} at {a}"
             );
-            let _ = culprits;
         }
     }
 }

@@ -77,20 +77,22 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// (18, 37 and 38 now meet the bar); the fold guard stretched the falloffs, so more of each
 /// lip and brow region moves, and departs where it follows the FP's depth. The middle and
 /// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`) and leave it only
-/// where that still turns a triangle; the inner brows and the lips still blend off it.
+/// where that still turns a triangle; the inner brows and the lips still blend off it. The
+/// inner brows' regions reach down the side of the nose since their fold-free range end
+/// (0.3601, was 0.3600).
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 1.0),
     (5, 0.47),
-    (6, 0.94),
-    (7, 0.94),
+    (6, 0.93),
+    (7, 0.93),
     (8, 1.0),
     (9, 1.0),
-    (10, 0.64),
-    (11, 0.64),
+    (10, 0.63),
+    (11, 0.63),
     (12, 1.0),
     (13, 1.0),
-    (31, 0.37),
-    (32, 0.37),
+    (31, 0.361),
+    (32, 0.361),
     (33, 0.17),
     (34, 0.17),
     (35, 0.22),
@@ -122,13 +124,6 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
             .iter()
             .find(|b| b.0 == n)
             .map_or(0.01, |b| b.1);
-        let mut fap_worst: f64 = 0.0;
-        for f in metrics::test_amplitudes(e.range) {
-            let after = metrics::deform(&ctx, &ev, &single(n, f));
-            let worst = metrics::surface_departure(&ctx, &after, f * ctx.unit(e));
-            fap_worst = fap_worst.max(worst);
-        }
-        eprintln!("DEPARTURE {n} {fap_worst:.4}");
         for f in metrics::test_amplitudes(e.range) {
             let after = metrics::deform(&ctx, &ev, &single(n, f));
             let worst = metrics::surface_departure(&ctx, &after, f * ctx.unit(e));
