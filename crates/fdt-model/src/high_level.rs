@@ -54,23 +54,26 @@ pub struct TargetShape {
     pub triangles: Vec<[u32; 3]>,
     /// Triangles that are not skin (those closing the mouth and the eyes).
     pub skip: BTreeSet<u32>,
-    /// Vertices that keep the exact sum (the feature points).
-    pub fixed: BTreeSet<u32>,
+    /// Each FAP's feature point, where it is a vertex of this mesh: in a combination, the FPs
+    /// of its FAPs keep the exact sum.
+    pub fap_fps: BTreeMap<u8, u32>,
 }
 
 /// The shapes of a model's skin meshes for [`compile_guarded`], by target name: the mouth and
-/// eye openings skipped, the vertex feature points fixed.
+/// eye openings skipped, each FAP's feature point where it is a vertex of the mesh.
 pub fn target_shapes(ctx: &crate::context::Context) -> BTreeMap<String, TargetShape> {
     let mut out = BTreeMap::new();
     for m in ctx.role_meshes("skin") {
         let Some(g) = ctx.mesh(m) else { continue };
-        let fixed = ctx
-            .model
-            .feature_points
-            .values()
-            .filter_map(|f| match f.source {
-                fdt_semantics::FpSource::Vertex { mesh, vertex } if mesh == m => Some(vertex),
-                _ => None,
+        let fap_fps = (3..=68u8)
+            .filter_map(|n| {
+                let fp = ctx.model.fap_table.get(n)?.fp?;
+                match ctx.model.feature_points.get(&fp)?.source {
+                    fdt_semantics::FpSource::Vertex { mesh, vertex } if mesh == m => {
+                        Some((n, vertex))
+                    }
+                    _ => None,
+                }
             })
             .collect();
         out.insert(
@@ -79,7 +82,7 @@ pub fn target_shapes(ctx: &crate::context::Context) -> BTreeMap<String, TargetSh
                 positions: ctx.model.scene.mesh(m).positions.clone(),
                 triangles: g.triangles.clone(),
                 skip: crate::metrics::face_openings(ctx, m),
-                fixed,
+                fap_fps,
             },
         );
     }
@@ -97,8 +100,8 @@ pub const MIN_ORIENTATION: f64 = 0.2;
 /// same triangles their compressions add up. For the meshes in `shapes` (by target name), the
 /// combined offsets of each vertex are scaled by a factor of its own (the same at every
 /// intensity, so each vertex keeps one path), the least change that keeps every skin
-/// triangle's orientation above [`MIN_ORIENTATION`] ([`crate::fold::limit_scales`]); feature
-/// points keep the exact sum. The rest of the face is the exact sum of its FAPs.
+/// triangle's orientation above [`MIN_ORIENTATION`] ([`crate::fold::limit_scales`]); the
+/// feature points of the combination's FAPs keep the exact sum. The rest of the face is the exact sum of its FAPs.
 pub fn compile_guarded(
     low: &FaceDefTables,
     defs: &[HighLevelDef],
@@ -194,7 +197,13 @@ fn combine(
     }
     for (target, parts) in by_target {
         let mut guarded = 0;
-        if let Some(m) = combine_mesh(target, &parts, tolerance, shapes.get(target), &mut guarded) {
+        let shape = shapes.get(target);
+        let fixed: BTreeSet<u32> = used
+            .iter()
+            .filter_map(|(t, _)| shape.and_then(|s| s.fap_fps.get(&t.fap_id)).copied())
+            .collect();
+        let guard = shape.map(|s| (s, &fixed));
+        if let Some(m) = combine_mesh(target, &parts, tolerance, guard, &mut guarded) {
             table.meshes.push(m);
         }
         if guarded > 0 {
@@ -279,7 +288,13 @@ fn merge_transform(a: &mut FaceDefTransform, b: &FaceDefTransform) -> bool {
 
 /// Scales the combined offsets (`exact[s][row]` of vertex `indices[row]`) per vertex so that no
 /// skin triangle of `shape` folds (see [`compile_guarded`]). Returns how many vertices changed.
-fn guard_combination(indices: &[u32], exact: &mut [Vec<[f64; 3]>], shape: &TargetShape) -> usize {
+/// `fixed` are the feature points of the combination's FAPs.
+fn guard_combination(
+    indices: &[u32],
+    exact: &mut [Vec<[f64; 3]>],
+    shape: &TargetShape,
+    fixed: &BTreeSet<u32>,
+) -> usize {
     let n = shape.positions.len();
     if indices.iter().any(|i| *i as usize >= n) {
         return 0;
@@ -301,7 +316,7 @@ fn guard_combination(indices: &[u32], exact: &mut [Vec<[f64; 3]>], shape: &Targe
         })
         .collect();
     let mut scale = vec![1.0; n];
-    let free: Vec<bool> = (0..n as u32).map(|v| !shape.fixed.contains(&v)).collect();
+    let free: Vec<bool> = (0..n as u32).map(|v| !fixed.contains(&v)).collect();
     let before = crate::fold::turned_over_by_offsets(
         &shape.positions,
         &shape.triangles,
@@ -341,7 +356,7 @@ fn combine_mesh(
     target: &str,
     parts: &[(&FaceDefMesh, f64)],
     tolerance: f64,
-    shape: Option<&TargetShape>,
+    guard: Option<(&TargetShape, &BTreeSet<u32>)>,
     guarded: &mut usize,
 ) -> Option<FaceDefMesh> {
     let size = parts
@@ -362,8 +377,8 @@ fn combine_mesh(
             indices.iter().map(|i| all[*i as usize]).collect()
         })
         .collect();
-    if let Some(shape) = shape {
-        *guarded = guard_combination(&indices, &mut exact, shape);
+    if let Some((shape, fixed)) = guard {
+        *guarded = guard_combination(&indices, &mut exact, shape, fixed);
     }
     let full_max = exact
         .iter()

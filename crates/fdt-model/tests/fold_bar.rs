@@ -121,7 +121,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (0, 3),
+        (0, 2),
     );
 }
 
@@ -130,7 +130,7 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (0, 8),
+        (0, 7),
     );
 }
 

@@ -150,9 +150,11 @@ fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
                 .flatten()
                 .map(|o| DVec3::from_array(*o).length())
                 .fold(0.0, f64::max);
-            let fp_vertices: Vec<(String, usize)> = m
-                .feature_points
-                .values()
+            let fp_vertices: Vec<(String, usize)> = d
+                .faps
+                .iter()
+                .filter(|(n, _)| low.contains_key(n))
+                .filter_map(|(n, _)| m.feature_points.get(&m.fap_table.get(*n)?.fp?))
                 .filter_map(|f| match f.source {
                     FpSource::Vertex { mesh, vertex } => {
                         Some((m.scene.mesh_label(mesh), vertex as usize))
@@ -250,7 +252,7 @@ fn reference_head_visemes_and_expressions() {
     let c = compiled(&m);
     let hl = c.tables.tables.iter().filter(|t| t.fap_id <= 2).count();
     assert_eq!(hl, 20, "14 visemes and 6 expressions");
-    check(&m, &c, "reference-head", 3);
+    check(&m, &c, "reference-head", 2);
 }
 
 #[test]
