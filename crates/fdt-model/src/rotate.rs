@@ -951,3 +951,69 @@ pub fn limit_rotation_weights(
     }
     worst
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A strip in the plane z = 0 (x in {0, 1}, y from −1 to 0 in steps of 0.05), turning about
+    /// the x axis through (0, 0, −1): the row y = 0 (the FP's) moves down into the rows below.
+    fn strip() -> (Vec<GroupVertex>, Vec<[usize; 3]>) {
+        let rows = 21;
+        let mut group = Vec::new();
+        for j in 0..rows {
+            for i in 0..2 {
+                let y = -(j as f64) * 0.05;
+                // Full weight at the top row, falling to 0 within one row: far too steep.
+                let weight = (1.0 + y / 0.05).max(0.0);
+                group.push(GroupVertex {
+                    mesh: MeshId(0),
+                    vertex: (j * 2 + i) as u32,
+                    world: DVec3::new(i as f64, y, 0.0),
+                    weight,
+                    max_error: f64::INFINITY,
+                });
+            }
+        }
+        let mut tris = Vec::new();
+        for j in 0..rows - 1 {
+            let (a, b, c, d) = (2 * j, 2 * j + 1, 2 * j + 2, 2 * j + 3);
+            tris.push([a, b, d]);
+            tris.push([a, d, c]);
+        }
+        (group, tris)
+    }
+
+    #[test]
+    fn the_rotation_guard_unfolds_a_steep_falloff_and_keeps_the_fp() {
+        let (group, tris) = strip();
+        let origin = DVec3::new(0.0, 0.0, -1.0);
+        let law = AngleLaw::new(origin, DVec3::X, DVec3::ZERO, -DVec3::Y, 0.001).unwrap();
+        let mut rot = Rotation {
+            origin,
+            axis: DVec3::X,
+            law,
+            group,
+        };
+        // The FP row moves 0.2 down at F = 200, four rows past the still ones.
+        let ends = [200.0];
+        assert!(turned_over(&rot, &tris, &ends) > 0);
+        let free: Vec<bool> = rot.group.iter().map(|g| g.world.y < 0.0).collect();
+        let left = limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35);
+        assert!(left <= 0.35 + 1e-6, "{left}");
+        assert_eq!(turned_over(&rot, &tris, &ends), 0);
+        for g in &rot.group {
+            if g.world.y == 0.0 {
+                assert_eq!(g.weight, 1.0, "the FP row keeps its weight");
+            }
+            assert!((0.0..=1.0).contains(&g.weight));
+        }
+        // The falloff is stretched downwards, not removed: the last row stays still.
+        assert!(
+            rot.group
+                .iter()
+                .filter(|g| g.world.y < -0.99)
+                .all(|g| g.weight < 0.05)
+        );
+    }
+}
