@@ -335,7 +335,7 @@ fn guard_combination(
     );
     // Where the bound cannot be met (conflicting triangles), keep the exact sum unless the
     // rounds folded fewer triangles.
-    if after > before {
+    if after > before || (after == before && before > 0) {
         return 0;
     }
     let mut changed = 0;
