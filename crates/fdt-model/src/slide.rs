@@ -14,7 +14,8 @@
 //! surface depths would turn a triangle over at some border, the vertices of that triangle blend
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
-//! skin, and leaves it only where the projected blend still turns a triangle.
+//! skin, and leaves it only where the projected blend still turns a triangle. A last check
+//! ([`fold::unfold_paths`]) scales single vertices' paths where a triangle would still turn.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
@@ -628,6 +629,14 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3),
         );
         unfolded += blended;
+        unfolded += fold::unfold_paths(
+            &g.face,
+            &g.triangles,
+            &ids,
+            &fixed,
+            &mut surface_paths,
+            &skip,
+        );
         let paths: Vec<Vec<DVec3>> = surface_paths
             .iter()
             .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())

@@ -77,20 +77,22 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// (18, 37 and 38 now meet the bar); the fold guard stretched the falloffs, so more of each
 /// lip and brow region moves, and departs where it follows the FP's depth. The middle and
 /// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`) and leave it only
-/// where that still turns a triangle; the inner brows and the lips still blend off it.
+/// where that still turns a triangle; the inner brows and the lips still blend off it. The
+/// inner brows' regions reach down the side of the nose since their fold-free range end
+/// (0.3601, was 0.3600).
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 1.0),
     (5, 0.47),
-    (6, 0.94),
-    (7, 0.94),
+    (6, 0.93),
+    (7, 0.93),
     (8, 1.0),
     (9, 1.0),
-    (10, 0.64),
-    (11, 0.64),
+    (10, 0.63),
+    (11, 0.63),
     (12, 1.0),
     (13, 1.0),
-    (31, 0.36),
-    (32, 0.36),
+    (31, 0.361),
+    (32, 0.361),
     (33, 0.17),
     (34, 0.17),
     (35, 0.22),
@@ -133,13 +135,6 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
     }
 }
 
-/// Amplitudes at which a FAP still folds triangles of this mesh, with the most it may fold
-/// there: known gaps of the bar (zero flips over the whole range). Brow raise 31/32 at −400
-/// (the inner brow drops onto the lid's fold), the upper lip's 55/56 at +300 (its middle pulled
-/// down over the closed mouth's seam).
-const KNOWN_FOLDS: &[(u8, i32, usize)] =
-    &[(31, -400, 2), (32, -400, 2), (55, 300, 1), (56, 300, 1)];
-
 #[test]
 fn no_fold_overs_across_each_range() {
     let c = common::mediapipe_compiled();
@@ -161,13 +156,9 @@ fn no_fold_overs_across_each_range() {
         for f in metrics::test_amplitudes(e.range) {
             let after = metrics::deform(&ctx, &ev, &single(n, f));
             let flips = metrics::normal_flips(&ctx, &before, &after, &skip);
-            let allowed = KNOWN_FOLDS
-                .iter()
-                .find(|k| k.0 == n && f64::from(k.1) == f)
-                .map_or(0, |k| k.2);
             assert!(
-                flips.len() <= allowed,
-                "FAP {n} at {f}: {} flipped triangles {flips:?} (known: {allowed})",
+                flips.is_empty(),
+                "FAP {n} at {f}: {} flipped triangles {flips:?}",
                 flips.len()
             );
         }
