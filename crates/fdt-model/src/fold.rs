@@ -48,15 +48,13 @@ pub fn worst_compression(
 ) -> f64 {
     let mut worst: f64 = 0.0;
     for (t, tri) in triangles.iter().enumerate() {
-        if skip.contains(&(t as u32)) {
-            continue;
-        }
         let [i, j, k] = tri.map(|v| v as usize);
         let (Some(wi), Some(wj), Some(wk)) = (weights.get(i), weights.get(j), weights.get(k))
         else {
             continue;
         };
-        if *wi == 0.0 && *wj == 0.0 && *wk == 0.0 {
+        // Most triangles lie outside the group: test that before the set lookup.
+        if (*wi == 0.0 && *wj == 0.0 && *wk == 0.0) || skip.contains(&(t as u32)) {
             continue;
         }
         let (Some(a), Some(b), Some(c)) = (positions.get(i), positions.get(j), positions.get(k))
@@ -80,6 +78,11 @@ pub fn worst_compression(
 /// mesh (0 outside the group);
 /// `free` says which may change (the group's members but the FP); `skip` are triangles that
 /// are not skin (those closing an opening). Returns the worst compression left.
+///
+/// Each round is a Jacobi step over the triangles that can be violated: those violated in the
+/// previous round and those touching a weight it changed (a triangle whose weights did not
+/// change keeps its compression), so a round costs what the moving front costs, not the region.
+/// The result is the same as visiting every triangle every round.
 pub fn limit_weights(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -89,63 +92,110 @@ pub fn limit_weights(
     skip: &BTreeSet<u32>,
     limit: f64,
 ) -> f64 {
-    // The triangles that touch a free vertex, with their gradient basis.
-    let tris: Vec<([usize; 3], [DVec3; 3])> = triangles
-        .iter()
-        .enumerate()
-        .filter(|(t, _)| !skip.contains(&(*t as u32)))
-        .filter_map(|(_, tri)| {
-            let idx = tri.map(|v| v as usize);
-            if idx
-                .iter()
-                .any(|&i| i >= weights.len() || i >= free.len() || i >= positions.len())
-            {
-                return None;
-            }
-            if !idx.iter().any(|&i| free[i]) {
-                return None;
-            }
-            let c = gradient_basis(positions[idx[0]], positions[idx[1]], positions[idx[2]])?;
-            Some((idx, c))
-        })
-        .collect();
+    let n = weights.len().min(free.len()).min(positions.len());
+    // The triangles that touch a free vertex, in triangle order, with the slope `D·c_k` of
+    // each corner for each displacement.
+    let nd = displacements.len();
+    let mut idx: Vec<[usize; 3]> = Vec::new();
+    let mut slopes: Vec<[f64; 3]> = Vec::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        let tri = tri.map(|v| v as usize);
+        if tri.iter().any(|&i| i >= n) || !tri.iter().any(|&i| free[i]) {
+            continue;
+        }
+        if skip.contains(&(t as u32)) {
+            continue;
+        }
+        let Some(c) = gradient_basis(positions[tri[0]], positions[tri[1]], positions[tri[2]])
+        else {
+            continue;
+        };
+        idx.push(tri);
+        for d in displacements {
+            slopes.push(c.map(|ci| d.dot(ci)));
+        }
+    }
+    // Which of those triangles use each vertex (compressed rows), to wake them when its
+    // weight changes.
+    let mut start = vec![0u32; n + 1];
+    for tri in &idx {
+        for &v in tri {
+            start[v + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut of_vertex = vec![0u32; start[n] as usize];
+    for (r, tri) in idx.iter().enumerate() {
+        for &v in tri {
+            of_vertex[fill[v] as usize] = r as u32;
+            fill[v] += 1;
+        }
+    }
     // Project onto a slightly stricter limit so that the rounds converge from inside.
     let target = limit * 0.98;
     let mut acc = vec![0.0f64; weights.len()];
     let mut cnt = vec![0u32; weights.len()];
+    let mut active: Vec<u32> = (0..idx.len() as u32).collect();
+    let mut woken = vec![false; idx.len()];
+    let mut touched: Vec<usize> = Vec::new();
     for _ in 0..MAX_ROUNDS {
-        let mut violated = false;
-        for (idx, c) in &tris {
-            for d in displacements {
-                let s = c.map(|ci| d.dot(ci));
-                let val: f64 = (0..3).map(|k| weights[idx[k]] * s[k]).sum();
+        let mut next: Vec<u32> = Vec::new();
+        for &r in &active {
+            let tri = &idx[r as usize];
+            let mut hit = false;
+            for s in &slopes[r as usize * nd..(r as usize + 1) * nd] {
+                let val: f64 = (0..3).map(|k| weights[tri[k]] * s[k]).sum();
                 if val >= -limit {
                     continue;
                 }
-                violated = true;
+                hit = true;
                 let need = -target - val;
-                let denom: f64 = (0..3).filter(|&k| free[idx[k]]).map(|k| s[k] * s[k]).sum();
+                let denom: f64 = (0..3).filter(|&k| free[tri[k]]).map(|k| s[k] * s[k]).sum();
                 if denom <= 0.0 {
                     continue;
                 }
                 for k in 0..3 {
-                    if free[idx[k]] {
-                        acc[idx[k]] += need * s[k] / denom;
-                        cnt[idx[k]] += 1;
+                    if free[tri[k]] {
+                        if cnt[tri[k]] == 0 {
+                            touched.push(tri[k]);
+                        }
+                        acc[tri[k]] += need * s[k] / denom;
+                        cnt[tri[k]] += 1;
+                    }
+                }
+            }
+            if hit {
+                woken[r as usize] = true;
+                next.push(r);
+            }
+        }
+        if next.is_empty() {
+            break;
+        }
+        for &i in &touched {
+            let w = (weights[i] + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
+            acc[i] = 0.0;
+            cnt[i] = 0;
+            if w != weights[i] {
+                weights[i] = w;
+                for &r in &of_vertex[start[i] as usize..start[i + 1] as usize] {
+                    if !woken[r as usize] {
+                        woken[r as usize] = true;
+                        next.push(r);
                     }
                 }
             }
         }
-        if !violated {
-            break;
+        touched.clear();
+        // Visit in triangle order, as a full sweep would (the sums add in the same order).
+        next.sort_unstable();
+        for &r in &next {
+            woken[r as usize] = false;
         }
-        for i in 0..weights.len() {
-            if cnt[i] > 0 {
-                weights[i] = (weights[i] + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
-                acc[i] = 0.0;
-                cnt[i] = 0;
-            }
-        }
+        active = next;
     }
     worst_compression(positions, triangles, weights, displacements, skip)
 }
