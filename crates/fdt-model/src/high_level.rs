@@ -13,7 +13,7 @@
 
 use fdt_semantics::standard::HighLevelDef;
 use fdt_table::{
-    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table,
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_checked_mesh_table,
 };
 use std::collections::BTreeMap;
 
@@ -84,14 +84,12 @@ pub fn compile(
     out
 }
 
-/// The offsets of all vertices of one target mesh at intensity `s`: Σ_j table_j(a_j · s / 63).
-fn combined(parts: &[(&FaceDefMesh, f64)], size: usize, s: f64) -> Vec<[f64; 3]> {
-    let mut acc = vec![[0.0; 3]; size];
+/// The offsets of one target mesh at intensity `s`: Σ_j table_j(a_j · s / 63), added into
+/// `acc` (zero on entry wherever the parts write). The parts were validated once by the caller.
+fn combined(parts: &[(&FaceDefMesh, f64)], s: f64, acc: &mut [[f64; 3]]) {
     for (m, amp) in parts {
-        // Tables come from this build and are valid; a malformed one adds nothing.
-        let _ = eval_mesh_table(m, amp * s / f64::from(FULL), &mut acc);
+        eval_checked_mesh_table(m, amp * s / f64::from(FULL), acc);
     }
-    acc
 }
 
 fn combine(
@@ -214,11 +212,23 @@ fn combine_mesh(
         .collect();
     indices.sort_unstable();
     indices.dedup();
-    // Exact offsets at every whole amplitude the decoder can be given.
+    // Tables come from this build and are valid; a malformed one adds nothing. Each is checked
+    // once here, not at each of the 64 amplitudes.
+    let parts: Vec<(&FaceDefMesh, f64)> = parts
+        .iter()
+        .copied()
+        .filter(|(m, _)| m.validate().is_ok())
+        .collect();
+    // Exact offsets at every whole amplitude the decoder can be given. One scratch buffer over
+    // the mesh, cleared only where the parts write (their indices).
+    let mut all = vec![[0.0; 3]; size];
     let exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
         .map(|s| {
-            let all = combined(parts, size, f64::from(s));
-            indices.iter().map(|i| all[*i as usize]).collect()
+            combined(&parts, f64::from(s), &mut all);
+            indices
+                .iter()
+                .map(|i| std::mem::take(&mut all[*i as usize]))
+                .collect()
         })
         .collect();
     let full_max = exact
