@@ -7,6 +7,7 @@ use fdt_scene::MeshId;
 use fdt_semantics::fap_impl::FapImpl;
 use fdt_semantics::{FaceFrame, FaceModel, Fapu, FpId, FpSource, Role};
 use glam::{DMat3, DMat4, DVec3};
+use std::collections::BTreeSet;
 use std::sync::OnceLock;
 
 /// One mesh of the scene as the modelers see it.
@@ -60,13 +61,16 @@ pub struct Context<'a> {
     pub fapu: Fapu,
     /// Every mesh, indexed by `MeshId.0`.
     pub meshes: Vec<MeshGeom>,
+    /// Each mesh's opening triangles ([`crate::metrics::face_openings`]), worked out on first
+    /// use: every FAP's fold guard needs them, and they depend on the mesh only.
+    openings: Vec<OnceLock<BTreeSet<u32>>>,
 }
 
 impl<'a> Context<'a> {
     /// Prepares the geometry of every mesh of the model's scene.
     pub fn new(model: &'a FaceModel) -> Context<'a> {
         let scene = &model.scene;
-        let meshes = (0..scene.meshes.len())
+        let meshes: Vec<MeshGeom> = (0..scene.meshes.len())
             .map(|i| {
                 let id = MeshId(i as u32);
                 let mesh = scene.mesh(id);
@@ -105,17 +109,31 @@ impl<'a> Context<'a> {
                 }
             })
             .collect();
+        let openings = meshes.iter().map(|_| OnceLock::new()).collect();
         Context {
             model,
             frame: model.frame,
             fapu: model.fapu,
             meshes,
+            openings,
         }
     }
 
     /// The geometry of one mesh.
     pub fn mesh(&self, id: MeshId) -> Option<&MeshGeom> {
         self.meshes.get(id.0 as usize)
+    }
+
+    /// The triangles of `mesh` that close an opening of the face
+    /// ([`crate::metrics::face_openings`]), computed once per mesh.
+    pub fn openings(&self, mesh: MeshId) -> &BTreeSet<u32> {
+        static NONE: BTreeSet<u32> = BTreeSet::new();
+        match self.openings.get(mesh.0 as usize) {
+            Some(cell) => {
+                cell.get_or_init(|| crate::metrics::opening_triangles_of_face(self, mesh))
+            }
+            None => &NONE,
+        }
     }
 
     /// The meshes of the object playing a role (by its key: `skin`, `left_eye`, …).

@@ -178,8 +178,14 @@ pub fn opening_triangles(
     out
 }
 
-/// The standard openings of a face: inner lips, and each eye's lids.
+/// The standard openings of a face: inner lips, and each eye's lids (computed once per mesh
+/// and kept in the [`Context`], see [`Context::openings`]).
 pub fn face_openings(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
+    ctx.openings(mesh).clone()
+}
+
+/// [`face_openings`] worked out from the contours (what [`Context::openings`] caches).
+pub(crate) fn opening_triangles_of_face(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
     let f = |g, i| FpId::new(g, i);
     let ui = [f(2, 5), f(2, 7), f(2, 2), f(2, 6), f(2, 4)];
     let li = [f(2, 5), f(2, 9), f(2, 3), f(2, 8), f(2, 4)];

@@ -536,7 +536,7 @@ fn limit_folds(
                 free[v.vertex as usize] = (m, v.vertex) != fp_vertex;
             }
         }
-        let skip = crate::metrics::face_openings(ctx, m);
+        let skip = ctx.openings(m);
         let before = w.clone();
         fold::limit_weights(
             &g.world,
@@ -544,7 +544,7 @@ fn limit_folds(
             &mut w,
             &free,
             &ds,
-            &skip,
+            skip,
             fold::MAX_COMPRESSION,
         );
         for v in vertices.iter_mut().filter(|v| v.mesh == m) {

@@ -97,6 +97,22 @@ fn locate_near(
     near_z: f64,
     jump: f64,
 ) -> Option<(u32, f64)> {
+    locate_around(g, last, p, near_z, jump).or_else(|| {
+        g.surface()
+            .locate(p, near_z, |_| true)
+            .filter(|h| (h.z - near_z).abs() <= jump)
+            .map(|h| (h.triangle, h.z))
+    })
+}
+
+/// The part of [`locate_near`] around `last`: `last` itself, else the triangles of its vertices.
+fn locate_around(
+    g: &MeshGeom,
+    last: Option<u32>,
+    p: DVec2,
+    near_z: f64,
+    jump: f64,
+) -> Option<(u32, f64)> {
     let s = g.surface();
     if let Some(t) = last {
         if let Some((z, true)) = s.plane_z(t, p, 1e-9)
@@ -123,9 +139,7 @@ fn locate_near(
             return best;
         }
     }
-    s.locate(p, near_z, |_| true)
-        .filter(|h| (h.z - near_z).abs() <= jump)
-        .map(|h| (h.triangle, h.z))
+    None
 }
 
 /// Walks the surface from `start` (face coordinates) along `dir` (unit, frontal plane) at `unit`
@@ -337,7 +351,9 @@ fn localise(
     jump: f64,
 ) -> (f64, Option<u32>) {
     let p = q.truncate() + dir * (w * f * unit);
-    let found = locate_near(g, from.1, p, from.0, jump).or_else(|| {
+    // Around the last triangle, else the whole surface's hit nearest in depth (what
+    // `locate_near` and then an unbounded search would give, with one search).
+    let found = locate_around(g, from.1, p, from.0, jump).or_else(|| {
         g.surface()
             .locate(p, from.0, |_| true)
             .map(|h| (h.triangle, h.z))
@@ -504,15 +520,35 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
 
     // Refine the shared borders where some vertex's true position leaves the table's line.
     let mut refined = 0;
+    // The tracks of the last round, when its borders are the final ones (no split).
+    let mut last_tracks: Option<BTreeMap<MeshId, Vec<Track>>> = None;
+    // Which region vertices face sideways (never localised), per mesh, worked out once.
+    let sideways: BTreeMap<MeshId, Vec<bool>> = by_mesh
+        .iter()
+        .filter_map(|(m, verts)| {
+            let g = ctx.mesh(*m)?;
+            Some((
+                *m,
+                verts
+                    .iter()
+                    .map(|v| vertex_normal(g, v.vertex).z.abs() < MIN_FACING)
+                    .collect(),
+            ))
+        })
+        .collect();
     for _ in 0..REFINE_ROUNDS {
         if borders.len() >= MAX_BORDERS {
             break;
         }
         let mut split: Vec<i32> = Vec::new();
+        let mut round_tracks = BTreeMap::new();
         for (m, verts) in &by_mesh {
             let Some(g) = ctx.mesh(*m) else { continue };
             let fp = (*m == fm).then_some((fv, &path));
             let tracks = sample(g, verts, &borders, dir, unit, jump, fp);
+            let Some(side) = sideways.get(m) else {
+                continue;
+            };
             let z0 = borders.iter().position(|&b| b == 0).unwrap_or(0);
             for k in 0..borders.len() - 1 {
                 let (a, b) = (borders[k], borders[k + 1]);
@@ -521,10 +557,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 }
                 let mid = a + (b - a) / 2;
                 let inner = if k >= z0 { k } else { k + 1 };
-                let bad = verts.iter().zip(&tracks).any(|(v, t)| {
-                    if fp.is_some_and(|(x, _)| x == v.vertex)
-                        || vertex_normal(g, v.vertex).z.abs() < MIN_FACING
-                    {
+                let bad = verts.iter().zip(&tracks).zip(side).any(|((v, t), side)| {
+                    if fp.is_some_and(|(x, _)| x == v.vertex) || *side {
                         return false;
                     }
                     let q = g.face[v.vertex as usize];
@@ -548,8 +582,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     split.push(mid);
                 }
             }
+            round_tracks.insert(*m, tracks);
         }
         if split.is_empty() {
+            last_tracks = Some(round_tracks);
             break;
         }
         split.sort_unstable();
@@ -577,7 +613,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     for (m, verts) in &by_mesh {
         let Some(g) = ctx.mesh(*m) else { continue };
         let fp = (*m == fm).then_some((fv, &path));
-        let tracks = sample(g, verts, &borders, dir, unit, jump, fp);
+        let tracks = match last_tracks.as_mut().and_then(|t| t.remove(m)) {
+            Some(t) => t,
+            None => sample(g, verts, &borders, dir, unit, jump, fp),
+        };
         let mut ids = Vec::with_capacity(verts.len());
         let mut fixed = Vec::with_capacity(verts.len());
         let mut surface_paths = Vec::with_capacity(verts.len());
@@ -606,7 +645,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             ids.push(v.vertex);
             fixed.push(is_fp);
         }
-        let skip = crate::metrics::face_openings(ctx, *m);
+        let skip = ctx.openings(*m);
         let surf = g.surface();
         let project = |r: usize, d: DVec3| -> DVec3 {
             let Some(q) = ids.get(r).and_then(|v| g.face.get(*v as usize)) else {
@@ -622,7 +661,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             &fixed,
             &mut surface_paths,
             &safe_paths,
-            &skip,
+            skip,
             ON_SURFACE_BLEND
                 .contains(&fap)
                 .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3),
@@ -633,14 +672,16 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())
             .collect();
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
+            // Each vertex's weight by index (the first entry of a vertex, as a search would).
+            let mut weight_of: BTreeMap<u32, f64> = BTreeMap::new();
+            for v in verts {
+                weight_of.entry(v.vertex).or_insert(v.weight);
+            }
             for &i in &t.indices {
                 let why = if *m == fm && i == fv {
                     Why::FeaturePoint { fp: reg.fp }
                 } else {
-                    let w = verts
-                        .iter()
-                        .find(|v| v.vertex == i)
-                        .map_or(0.0, |v| v.weight);
+                    let w = weight_of.get(&i).copied().unwrap_or(0.0);
                     Why::Weighted { weight: w }
                 };
                 prov.vertices.push(VertexWhy {
