@@ -4,7 +4,9 @@
 //! the free coordinate z on the surface: the vertical line (along the face's z) through (x, y)
 //! meets some triangles; the one nearest to where the point was is where it goes. The BVH prunes
 //! the triangles (its boxes are padded, so the f32 boxes never cut off an f64 query); the tests
-//! themselves are exact, in f64.
+//! themselves are exact, in f64. Vertical lines, the query every slide makes at every border for
+//! every vertex, go to a uniform grid over the frontal plane instead (one cell lookup, in f64):
+//! it finds the same triangles as the BVH would, in the same order.
 
 use glam::{DVec2, DVec3, Vec3A};
 use obvhs::aabb::Aabb;
@@ -40,7 +42,109 @@ pub struct Surface {
     /// |n·z| of each triangle's unit normal: 1 facing the viewer, 0 seen edge-on.
     pub facing: Vec<f64>,
     bvh: Option<Bvh2>,
-    pad: f64,
+    grid: Grid,
+}
+
+/// Triangles by the cells of a uniform grid over the frontal plane (x, y) that their padded
+/// frontal boxes meet, in compressed rows, each row in triangle order.
+#[derive(Debug, Default)]
+struct Grid {
+    lo: DVec2,
+    inv: DVec2,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Grid {
+    /// About one cell per triangle over the padded frontal box of the surface.
+    fn new(positions: &[DVec3], triangles: &[[u32; 3]], pad: f64) -> Grid {
+        let boxes: Vec<Option<(DVec2, DVec2)>> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions[v as usize].truncate());
+                let lo = a.min(b).min(c) - DVec2::splat(pad);
+                let hi = a.max(b).max(c) + DVec2::splat(pad);
+                (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
+            })
+            .collect();
+        let mut lo = DVec2::splat(f64::INFINITY);
+        let mut hi = DVec2::splat(f64::NEG_INFINITY);
+        for (l, h) in boxes.iter().flatten() {
+            lo = lo.min(*l);
+            hi = hi.max(*h);
+        }
+        let count = boxes.iter().flatten().count();
+        if count == 0 {
+            return Grid::default();
+        }
+        let size = (hi - lo).max(DVec2::splat(pad));
+        let cell = (size.x * size.y / count as f64)
+            .sqrt()
+            .max(f64::MIN_POSITIVE);
+        let nx = ((size.x / cell).ceil() as usize).clamp(1, 1 << 12);
+        let ny = ((size.y / cell).ceil() as usize).clamp(1, 1 << 12);
+        let inv = DVec2::new(nx as f64 / size.x, ny as f64 / size.y);
+        let mut grid = Grid {
+            lo,
+            inv,
+            nx,
+            ny,
+            start: vec![0; nx * ny + 1],
+            items: Vec::new(),
+        };
+        for (l, h) in boxes.iter().flatten() {
+            let (x0, y0) = grid.cell(*l);
+            let (x1, y1) = grid.cell(*h);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    grid.start[y * nx + x + 1] += 1;
+                }
+            }
+        }
+        for i in 0..nx * ny {
+            grid.start[i + 1] += grid.start[i];
+        }
+        let mut fill = grid.start.clone();
+        grid.items = vec![0; grid.start[nx * ny] as usize];
+        for (t, b) in boxes.iter().enumerate() {
+            let Some((l, h)) = b else { continue };
+            let (x0, y0) = grid.cell(*l);
+            let (x1, y1) = grid.cell(*h);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let f = &mut fill[y * nx + x];
+                    grid.items[*f as usize] = t as u32;
+                    *f += 1;
+                }
+            }
+        }
+        grid
+    }
+
+    /// The cell of a point (clamped to the grid; monotone in x and y, so a box's cells are the
+    /// range between its corners' cells).
+    fn cell(&self, p: DVec2) -> (usize, usize) {
+        let q = (p - self.lo) * self.inv;
+        let x = (q.x.floor().max(0.0) as usize).min(self.nx.saturating_sub(1));
+        let y = (q.y.floor().max(0.0) as usize).min(self.ny.saturating_sub(1));
+        (x, y)
+    }
+
+    /// The triangles whose padded box may contain `p`, in triangle order.
+    fn at(&self, p: DVec2) -> &[u32] {
+        if self.nx == 0 || !p.is_finite() {
+            return &[];
+        }
+        let hi = self.lo + DVec2::new(self.nx as f64, self.ny as f64) / self.inv;
+        if p.x < self.lo.x || p.y < self.lo.y || p.x > hi.x || p.y > hi.y {
+            return &[];
+        }
+        let (x, y) = self.cell(p);
+        let c = y * self.nx + x;
+        &self.items[self.start[c] as usize..self.start[c + 1] as usize]
+    }
 }
 
 impl std::fmt::Debug for Surface {
@@ -102,12 +206,13 @@ impl Surface {
                 (b - a).cross(c - a).normalize_or_zero().z.abs()
             })
             .collect();
+        let grid = Grid::new(positions, triangles, pad);
         Surface {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
             facing,
             bvh,
-            pad,
+            grid,
         }
     }
 
@@ -119,7 +224,16 @@ impl Surface {
     /// Triangles whose (padded) boxes meet the box `lo..hi`, sorted.
     pub fn triangles_in_box(&self, lo: DVec3, hi: DVec3) -> Vec<u32> {
         let mut out = Vec::new();
-        let Some(bvh) = &self.bvh else { return out };
+        self.for_each_in_box(lo, hi, |t| out.push(t));
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+
+    /// Calls `f` on each triangle whose (padded) box meets the box `lo..hi`, once each, in the
+    /// BVH's order.
+    fn for_each_in_box(&self, lo: DVec3, hi: DVec3, mut f: impl FnMut(u32)) {
+        let Some(bvh) = &self.bvh else { return };
         let q = Aabb::new(
             Vec3A::new(lo.x as f32, lo.y as f32, lo.z as f32),
             Vec3A::new(hi.x as f32, hi.y as f32, hi.z as f32),
@@ -127,13 +241,69 @@ impl Surface {
         bvh.aabb_traverse(q, |b, node| {
             let n = &b.nodes[node as usize];
             for i in n.first_index..n.first_index + n.prim_count {
-                out.push(b.primitive_indices[i as usize]);
+                f(b.primitive_indices[i as usize]);
             }
             true
         });
-        out.sort_unstable();
-        out.dedup();
-        out
+    }
+
+    /// The nearest triangle to `p` within `max` with its distance and nearest point, as
+    /// `(distance, triangle, point)`, ties to the lower triangle: the BVH walked nearer child
+    /// first, skipping every node whose box is farther than the best triangle so far (the boxes
+    /// hold their triangles, so that distance bounds theirs). The answer is the one a test of
+    /// every triangle within `max` gives; the work is a few leaves near `p`, however far `p` is
+    /// from the surface.
+    fn nearest_within(&self, p: DVec3, max: f64) -> Option<(f64, u32, DVec3)> {
+        let bvh = self.bvh.as_ref()?;
+        if !(max >= 0.0) || !p.is_finite() || bvh.nodes.is_empty() {
+            return None;
+        }
+        let box_distance = |a: &Aabb| -> f64 {
+            let lo = DVec3::new(f64::from(a.min.x), f64::from(a.min.y), f64::from(a.min.z));
+            let hi = DVec3::new(f64::from(a.max.x), f64::from(a.max.y), f64::from(a.max.z));
+            (lo - p).max(p - hi).max(DVec3::ZERO).length()
+        };
+        let mut best: Option<(f64, u32, DVec3)> = None;
+        let mut stack: Vec<(f64, u32)> = vec![(box_distance(bvh.nodes[0].aabb()), 0)];
+        while let Some((dist, node)) = stack.pop() {
+            let bound = best.map_or(max, |b| b.0.min(max));
+            if dist > bound {
+                continue;
+            }
+            let Some(n) = bvh.nodes.get(node as usize) else {
+                continue;
+            };
+            if n.is_leaf() {
+                for i in n.first_index..n.first_index + n.prim_count {
+                    let Some(&t) = bvh.primitive_indices.get(i as usize) else {
+                        continue;
+                    };
+                    let [a, b, c] = self.corners(t);
+                    let q = closest_point_on_triangle(p, a, b, c);
+                    let d = p.distance(q);
+                    if d <= max && best.is_none_or(|(bd, bt, _)| d < bd || (d == bd && t < bt)) {
+                        best = Some((d, t, q));
+                    }
+                }
+                continue;
+            }
+            let kids = [n.first_index, n.first_index + 1].map(|k| {
+                let d = bvh
+                    .nodes
+                    .get(k as usize)
+                    .map_or(f64::INFINITY, |c| box_distance(c.aabb()));
+                (d, k)
+            });
+            // The nearer child on top, so it is searched first.
+            let (near, far) = if kids[0].0 <= kids[1].0 {
+                (kids[0], kids[1])
+            } else {
+                (kids[1], kids[0])
+            };
+            stack.push(far);
+            stack.push(near);
+        }
+        best
     }
 
     /// The face z of triangle `t`'s plane above (x, y), and whether (x, y) lies inside the
@@ -155,23 +325,25 @@ impl Surface {
     }
 
     /// Every place where the vertical line through (x, y) meets the surface, by triangle.
+    /// Sorted by triangle.
     pub fn hits(&self, p: DVec2) -> Vec<Hit> {
-        let lo = DVec3::new(p.x - self.pad, p.y - self.pad, -1e30);
-        let hi = DVec3::new(p.x + self.pad, p.y + self.pad, 1e30);
-        self.triangles_in_box(lo, hi)
-            .into_iter()
-            .filter_map(|t| match self.plane_z(t, p, 1e-9) {
+        self.hits_iter(p).collect()
+    }
+
+    fn hits_iter(&self, p: DVec2) -> impl Iterator<Item = Hit> + '_ {
+        self.grid
+            .at(p)
+            .iter()
+            .filter_map(move |&t| match self.plane_z(t, p, 1e-9) {
                 Some((z, true)) => Some(Hit { triangle: t, z }),
                 _ => None,
             })
-            .collect()
     }
 
     /// The hit nearest to `near_z` (ties: the lower triangle index), restricted to triangles for
     /// which `allow` is true.
     pub fn locate(&self, p: DVec2, near_z: f64, allow: impl Fn(u32) -> bool) -> Option<Hit> {
-        self.hits(p)
-            .into_iter()
+        self.hits_iter(p)
             .filter(|h| allow(h.triangle))
             .min_by(|a, b| {
                 (a.z - near_z)
@@ -182,32 +354,14 @@ impl Surface {
     }
 
     /// The nearest point of the surface to `p` and its triangle, when it is at most `max` away.
+    /// Ties go to the lower triangle index.
     pub fn closest_within(&self, p: DVec3, max: f64) -> Option<(u32, DVec3)> {
-        let r = DVec3::splat(max + self.pad);
-        let mut best: Option<(f64, u32, DVec3)> = None;
-        for t in self.triangles_in_box(p - r, p + r) {
-            let [a, b, c] = self.corners(t);
-            let q = closest_point_on_triangle(p, a, b, c);
-            let d = p.distance(q);
-            if d <= max && best.is_none_or(|(bd, _, _)| d < bd) {
-                best = Some((d, t, q));
-            }
-        }
-        best.map(|(_, t, q)| (t, q))
+        self.nearest_within(p, max).map(|(_, t, q)| (t, q))
     }
 
     /// The distance from `p` to the surface, when it is at most `max`.
     pub fn distance_within(&self, p: DVec3, max: f64) -> Option<f64> {
-        let r = DVec3::splat(max + self.pad);
-        let mut best: Option<f64> = None;
-        for t in self.triangles_in_box(p - r, p + r) {
-            let [a, b, c] = self.corners(t);
-            let d = point_triangle_distance(p, a, b, c);
-            if d <= max && best.is_none_or(|bd| d < bd) {
-                best = Some(d);
-            }
-        }
-        best
+        self.nearest_within(p, max).map(|(d, _, _)| d)
     }
 }
 
@@ -307,6 +461,76 @@ mod tests {
         z.sort_by(f64::total_cmp);
         assert_eq!(z, vec![0.0, 1.0]);
         assert!(s.hits(DVec2::new(2.0, 0.5)).is_empty());
+    }
+
+    #[test]
+    fn the_grid_finds_what_a_search_of_every_triangle_finds() {
+        // A bumpy sheet of 12 × 9 quads over a tilted second sheet, probed on a fine lattice
+        // that includes every vertex and edge midpoint.
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        for (layer, (nx, ny)) in [(12u32, 9u32), (5, 7)].into_iter().enumerate() {
+            let base = p.len() as u32;
+            for j in 0..=ny {
+                for i in 0..=nx {
+                    let (x, y) = (f64::from(i) / f64::from(nx), f64::from(j) / f64::from(ny));
+                    let z = if layer == 0 {
+                        0.1 * (7.0 * x).sin() * (5.0 * y).cos()
+                    } else {
+                        1.0 + 0.5 * x - 0.2 * y
+                    };
+                    p.push(DVec3::new(x * 1.3 - 0.1, y * 0.9 + 0.05 * layer as f64, z));
+                }
+            }
+            for j in 0..ny {
+                for i in 0..nx {
+                    let a = base + j * (nx + 1) + i;
+                    let (b, c, d) = (a + 1, a + nx + 1, a + nx + 2);
+                    t.push([a, b, d]);
+                    t.push([a, d, c]);
+                }
+            }
+        }
+        let s = Surface::new(&p, &t);
+        for j in -3..=100 {
+            for i in -3..=140 {
+                let q = DVec2::new(f64::from(i) / 100.0 - 0.1, f64::from(j) / 100.0);
+                let every: Vec<Hit> = (0..t.len() as u32)
+                    .filter_map(|k| match s.plane_z(k, q, 1e-9) {
+                        Some((z, true)) => Some(Hit { triangle: k, z }),
+                        _ => None,
+                    })
+                    .collect();
+                assert_eq!(s.hits(q), every, "at {q}");
+            }
+        }
+        assert!(s.hits(DVec2::new(f64::NAN, 0.5)).is_empty());
+        // The pruned nearest-point search gives what testing every triangle gives, near the
+        // sheets, between them, far off and beyond the search radius.
+        for j in 0..=20 {
+            for i in 0..=20 {
+                for z in [-0.7, -0.05, 0.0, 0.3, 0.55, 1.2, 4.0] {
+                    let q = DVec3::new(f64::from(i) / 13.0 - 0.3, f64::from(j) / 17.0, z);
+                    for max in [0.05, 0.4, 10.0] {
+                        let mut every: Option<(f64, u32, DVec3)> = None;
+                        for k in 0..t.len() as u32 {
+                            let [a, b, c] = s.corners(k);
+                            let c = closest_point_on_triangle(q, a, b, c);
+                            let d = q.distance(c);
+                            if d <= max && every.is_none_or(|(bd, _, _)| d < bd) {
+                                every = Some((d, k, c));
+                            }
+                        }
+                        assert_eq!(
+                            s.closest_within(q, max),
+                            every.map(|(_, k, c)| (k, c)),
+                            "at {q} within {max}"
+                        );
+                        assert_eq!(s.distance_within(q, max), every.map(|e| e.0));
+                    }
+                }
+            }
+        }
     }
 
     #[test]
