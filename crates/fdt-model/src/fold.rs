@@ -287,12 +287,14 @@ pub fn blend_on_surface(
             *x = r;
         }
     }
+    // The group's triangles (the cheap test first: most of the mesh is outside the group).
     let tris: Vec<[usize; 3]> = triangles
         .iter()
         .enumerate()
+        .map(|(t, tri)| (t, tri.map(|v| v as usize)))
+        .filter(|(_, t)| t.iter().all(|&v| v < n) && t.iter().any(|&v| row[v] != usize::MAX))
         .filter(|(t, _)| !skip.contains(&(*t as u32)))
-        .map(|(_, t)| t.map(|v| v as usize))
-        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| row[v] != usize::MAX))
+        .map(|(_, t)| t)
         .collect();
     let borders = paths.first().map_or(0, Vec::len);
     let original: Vec<Vec<DVec3>> = paths.to_vec();

@@ -15,6 +15,7 @@ use fdt_semantics::standard::HighLevelDef;
 use fdt_table::{
     FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_checked_mesh_table,
 };
+use rayon::prelude::*;
 use std::collections::BTreeMap;
 
 /// The largest blend / intensity value (6 bits).
@@ -49,36 +50,42 @@ pub fn compile(
         .map(|t| (t.fap_id, t))
         .collect();
     let kind = if fap_id == 1 { "viseme" } else { "expression" };
-    for def in defs {
-        if def.number == 0 {
-            continue;
-        }
-        let mut used: Vec<(&FapTable, f64)> = Vec::new();
-        let mut missing: Vec<u8> = Vec::new();
-        for &(fap, amp) in &def.faps {
-            match by_fap.get(&fap) {
-                Some(t) => used.push((t, f64::from(amp))),
-                None if amp != 0 => missing.push(fap),
-                None => {}
+    // The definitions are independent: build them in parallel, keep their notes in order.
+    let built: Vec<(Vec<String>, Option<FapTable>)> = defs
+        .par_iter()
+        .filter(|def| def.number != 0)
+        .map(|def| {
+            let mut notes = Vec::new();
+            let mut used: Vec<(&FapTable, f64)> = Vec::new();
+            let mut missing: Vec<u8> = Vec::new();
+            for &(fap, amp) in &def.faps {
+                match by_fap.get(&fap) {
+                    Some(t) => used.push((t, f64::from(amp))),
+                    None if amp != 0 => missing.push(fap),
+                    None => {}
+                }
             }
-        }
-        if !missing.is_empty() {
-            out.notes.push(format!(
-                "{kind} {} ({}): the model does not implement FAP{} {}, left out",
-                def.number,
-                def.name,
-                if missing.len() > 1 { "s" } else { "" },
-                missing
-                    .iter()
-                    .map(|m| m.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        let table = combine(&used, fap_id, def.number, tolerance, &mut out.notes, kind);
-        if !table.meshes.is_empty() || !table.transforms.is_empty() {
-            out.tables.push(table);
-        }
+            if !missing.is_empty() {
+                notes.push(format!(
+                    "{kind} {} ({}): the model does not implement FAP{} {}, left out",
+                    def.number,
+                    def.name,
+                    if missing.len() > 1 { "s" } else { "" },
+                    missing
+                        .iter()
+                        .map(|m| m.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            let table = combine(&used, fap_id, def.number, tolerance, &mut notes, kind);
+            let moves = !table.meshes.is_empty() || !table.transforms.is_empty();
+            (notes, moves.then_some(table))
+        })
+        .collect();
+    for (notes, table) in built {
+        out.notes.extend(notes);
+        out.tables.extend(table);
     }
     out.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
     out
@@ -290,10 +297,11 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         }
         worst
     };
+    // The error of each interval, kept: a split changes only the two intervals it makes.
+    let mut errs: Vec<(f64, i32)> = vec![err(borders[0], borders[1])];
     loop {
         let mut split: Option<(f64, i32)> = None;
-        for w in borders.windows(2) {
-            let (e, at) = err(w[0], w[1]);
+        for &(e, at) in &errs {
             if e > tol && split.is_none_or(|(x, _)| e > x) {
                 split = Some((e, at));
             }
@@ -301,6 +309,8 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         let Some((_, at)) = split else { break };
         let pos = borders.partition_point(|b| *b < at);
         borders.insert(pos, at);
+        let (a, b) = (borders[pos - 1], borders[pos + 1]);
+        errs.splice(pos - 1..pos, [err(a, at), err(at, b)]);
     }
     borders
 }
