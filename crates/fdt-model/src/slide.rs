@@ -406,7 +406,8 @@ pub fn vertex_normal(g: &MeshGeom, v: u32) -> DVec3 {
     n.normalize_or_zero()
 }
 
-/// Samples every vertex at every border, outwards from 0 for continuity.
+/// Samples every vertex's depth and facet at every border, outwards from 0 for continuity
+/// (without the off-surface fallback, see [`place_unplaced`]).
 #[allow(clippy::too_many_arguments)]
 fn sample(
     g: &MeshGeom,
@@ -425,10 +426,6 @@ fn sample(
             let mut z = vec![q.z; borders.len()];
             let mut tri = vec![None; borders.len()];
             let off = vec![None; borders.len()];
-            let moves: Vec<DVec2> = borders
-                .iter()
-                .map(|b| dir * (v.weight * f64::from(*b) * unit))
-                .collect();
             if let Some((fv, path)) = fp
                 && fv == v.vertex
             {
@@ -438,9 +435,7 @@ fn sample(
                 return Track { z, tri, off };
             }
             if vertex_normal(g, v.vertex).z.abs() < MIN_FACING {
-                let mut t = Track { z, tri, off };
-                project_unplaced(g, q, &moves, jump, &mut t);
-                return t;
+                return Track { z, tri, off };
             }
             let mut state = (q.z, None);
             for k in z0 + 1..borders.len() {
@@ -476,11 +471,36 @@ fn sample(
                 z[k] = state.0;
                 tri[k] = state.1;
             }
-            let mut t = Track { z, tri, off };
-            project_unplaced(g, q, &moves, jump, &mut t);
-            t
+            Track { z, tri, off }
         })
         .collect()
+}
+
+/// Puts the samples of [`sample`]'s tracks that found no facet on the nearest point of the
+/// neutral surface ([`project_unplaced`]); only the final tracks need it (the refinement looks
+/// at the depths alone).
+#[allow(clippy::too_many_arguments)]
+fn place_unplaced(
+    g: &MeshGeom,
+    verts: &[RegionVertex],
+    borders: &[i32],
+    dir: DVec2,
+    unit: f64,
+    jump: f64,
+    fp: Option<(u32, &Path)>,
+    tracks: &mut [Track],
+) {
+    for (v, t) in verts.iter().zip(tracks.iter_mut()) {
+        if fp.is_some_and(|(fv, _)| fv == v.vertex) {
+            continue;
+        }
+        let q = g.face[v.vertex as usize];
+        let moves: Vec<DVec2> = borders
+            .iter()
+            .map(|b| dir * (v.weight * f64::from(*b) * unit))
+            .collect();
+        project_unplaced(g, q, &moves, jump, t);
+    }
 }
 
 /// Builds a sliding FAP.
@@ -613,10 +633,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     for (m, verts) in &by_mesh {
         let Some(g) = ctx.mesh(*m) else { continue };
         let fp = (*m == fm).then_some((fv, &path));
-        let tracks = match last_tracks.as_mut().and_then(|t| t.remove(m)) {
+        let mut tracks = match last_tracks.as_mut().and_then(|t| t.remove(m)) {
             Some(t) => t,
             None => sample(g, verts, &borders, dir, unit, jump, fp),
         };
+        place_unplaced(g, verts, &borders, dir, unit, jump, fp, &mut tracks);
         let mut ids = Vec::with_capacity(verts.len());
         let mut fixed = Vec::with_capacity(verts.len());
         let mut surface_paths = Vec::with_capacity(verts.len());
