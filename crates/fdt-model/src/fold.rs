@@ -190,10 +190,21 @@ pub fn limit_weights(
             }
         }
         touched.clear();
-        // Visit in triangle order, as a full sweep would (the sums add in the same order).
-        next.sort_unstable();
-        for &r in &next {
-            woken[r as usize] = false;
+        // Visit in triangle order, as a full sweep would (the sums add in the same order): a
+        // large set is read off the flags in one pass, a small one sorted.
+        if next.len() > idx.len() / 32 {
+            next.clear();
+            for (r, w) in woken.iter_mut().enumerate() {
+                if *w {
+                    next.push(r as u32);
+                    *w = false;
+                }
+            }
+        } else {
+            next.sort_unstable();
+            for &r in &next {
+                woken[r as usize] = false;
+            }
         }
         active = next;
     }
