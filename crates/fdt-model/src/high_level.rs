@@ -13,7 +13,7 @@
 
 use fdt_semantics::standard::HighLevelDef;
 use fdt_table::{
-    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_checked_mesh_table,
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, vertex_offset,
 };
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -89,14 +89,6 @@ pub fn compile(
     }
     out.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
     out
-}
-
-/// The offsets of one target mesh at intensity `s`: Σ_j table_j(a_j · s / 63), added into
-/// `acc` (zero on entry wherever the parts write). The parts were validated once by the caller.
-fn combined(parts: &[(&FaceDefMesh, f64)], s: f64, acc: &mut [[f64; 3]]) {
-    for (m, amp) in parts {
-        eval_checked_mesh_table(m, amp * s / f64::from(FULL), acc);
-    }
 }
 
 fn combine(
@@ -219,25 +211,39 @@ fn combine_mesh(
         .collect();
     indices.sort_unstable();
     indices.dedup();
-    // Tables come from this build and are valid; a malformed one adds nothing. Each is checked
-    // once here, not at each of the 64 amplitudes.
-    let parts: Vec<(&FaceDefMesh, f64)> = parts
-        .iter()
-        .copied()
-        .filter(|(m, _)| m.validate().is_ok())
-        .collect();
-    // Exact offsets at every whole amplitude the decoder can be given. One scratch buffer over
-    // the mesh, cleared only where the parts write (their indices).
-    let mut all = vec![[0.0; 3]; size];
-    let exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
-        .map(|s| {
-            combined(&parts, f64::from(s), &mut all);
-            indices
-                .iter()
-                .map(|i| std::mem::take(&mut all[*i as usize]))
-                .collect()
-        })
-        .collect();
+    // Exact offsets at every whole amplitude the decoder can be given: Σ_j table_j(a_j · s / 63).
+    // Tables come from this build and are valid; a malformed one adds nothing. Each part is
+    // read once, vertex by vertex, for all 64 amplitudes while its row is in cache; every
+    // offset is the decode rule's (`vertex_offset`, the bits `eval_mesh_table` gives) and each
+    // amplitude's sum adds the parts in the same order, so the result does not depend on the
+    // loop order.
+    let mut slot = vec![u32::MAX; size];
+    for (j, &i) in indices.iter().enumerate() {
+        slot[i as usize] = j as u32;
+    }
+    let mut exact: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
+    for (m, amp) in parts {
+        let n = m.interval_count();
+        let Some(z) = m.zero_index() else { continue };
+        if n == 0 || m.validate().is_err() {
+            continue;
+        }
+        let fs: Vec<f64> = (0..=FULL)
+            .map(|s| amp * f64::from(s) / f64::from(FULL))
+            .collect();
+        for (row, &i) in m.displacements.chunks_exact(n).zip(&m.indices) {
+            let Some(&j) = slot.get(i as usize).filter(|j| **j != u32::MAX) else {
+                continue;
+            };
+            for (e, f) in exact.iter_mut().zip(&fs) {
+                let o = vertex_offset(&m.borders, z, row, *f);
+                let acc = &mut e[j as usize];
+                for c in 0..3 {
+                    acc[c] += o[c];
+                }
+            }
+        }
+    }
     let full_max = exact
         .iter()
         .flatten()
