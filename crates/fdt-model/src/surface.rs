@@ -255,7 +255,7 @@ impl Surface {
     /// from the surface.
     fn nearest_within(&self, p: DVec3, max: f64) -> Option<(f64, u32, DVec3)> {
         let bvh = self.bvh.as_ref()?;
-        if !(max >= 0.0) || !p.is_finite() || bvh.nodes.is_empty() {
+        if max.is_nan() || max < 0.0 || !p.is_finite() || bvh.nodes.is_empty() {
             return None;
         }
         let box_distance = |a: &Aabb| -> f64 {
