@@ -13,9 +13,10 @@
 
 use fdt_semantics::standard::HighLevelDef;
 use fdt_table::{
-    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, eval_mesh_table,
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, vertex_offset,
 };
 use glam::DVec3;
+use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The largest blend / intensity value (6 bits).
@@ -117,57 +118,53 @@ pub fn compile_guarded(
         .map(|t| (t.fap_id, t))
         .collect();
     let kind = if fap_id == 1 { "viseme" } else { "expression" };
-    for def in defs {
-        if def.number == 0 {
-            continue;
-        }
-        let mut used: Vec<(&FapTable, f64)> = Vec::new();
-        let mut missing: Vec<u8> = Vec::new();
-        for &(fap, amp) in &def.faps {
-            match by_fap.get(&fap) {
-                Some(t) => used.push((t, f64::from(amp))),
-                None if amp != 0 => missing.push(fap),
-                None => {}
+    // The definitions are independent: build them in parallel, keep their notes in order.
+    let built: Vec<(Vec<String>, Option<FapTable>)> = defs
+        .par_iter()
+        .filter(|def| def.number != 0)
+        .map(|def| {
+            let mut notes = Vec::new();
+            let mut used: Vec<(&FapTable, f64)> = Vec::new();
+            let mut missing: Vec<u8> = Vec::new();
+            for &(fap, amp) in &def.faps {
+                match by_fap.get(&fap) {
+                    Some(t) => used.push((t, f64::from(amp))),
+                    None if amp != 0 => missing.push(fap),
+                    None => {}
+                }
             }
-        }
-        if !missing.is_empty() {
-            out.notes.push(format!(
-                "{kind} {} ({}): the model does not implement FAP{} {}, left out",
+            if !missing.is_empty() {
+                notes.push(format!(
+                    "{kind} {} ({}): the model does not implement FAP{} {}, left out",
+                    def.number,
+                    def.name,
+                    if missing.len() > 1 { "s" } else { "" },
+                    missing
+                        .iter()
+                        .map(|m| m.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ));
+            }
+            let table = combine(
+                &used,
+                fap_id,
                 def.number,
-                def.name,
-                if missing.len() > 1 { "s" } else { "" },
-                missing
-                    .iter()
-                    .map(|m| m.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ));
-        }
-        let table = combine(
-            &used,
-            fap_id,
-            def.number,
-            tolerance,
-            &mut out.notes,
-            kind,
-            shapes,
-        );
-        if !table.meshes.is_empty() || !table.transforms.is_empty() {
-            out.tables.push(table);
-        }
+                tolerance,
+                &mut notes,
+                kind,
+                shapes,
+            );
+            let moves = !table.meshes.is_empty() || !table.transforms.is_empty();
+            (notes, moves.then_some(table))
+        })
+        .collect();
+    for (notes, table) in built {
+        out.notes.extend(notes);
+        out.tables.extend(table);
     }
     out.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
     out
-}
-
-/// The offsets of all vertices of one target mesh at intensity `s`: Σ_j table_j(a_j · s / 63).
-fn combined(parts: &[(&FaceDefMesh, f64)], size: usize, s: f64) -> Vec<[f64; 3]> {
-    let mut acc = vec![[0.0; 3]; size];
-    for (m, amp) in parts {
-        // Tables come from this build and are valid; a malformed one adds nothing.
-        let _ = eval_mesh_table(m, amp * s / f64::from(FULL), &mut acc);
-    }
-    acc
 }
 
 fn combine(
@@ -370,13 +367,39 @@ fn combine_mesh(
         .collect();
     indices.sort_unstable();
     indices.dedup();
-    // Exact offsets at every whole amplitude the decoder can be given.
-    let mut exact: Vec<Vec<[f64; 3]>> = (0..=FULL)
-        .map(|s| {
-            let all = combined(parts, size, f64::from(s));
-            indices.iter().map(|i| all[*i as usize]).collect()
-        })
-        .collect();
+    // Exact offsets at every whole amplitude the decoder can be given: Σ_j table_j(a_j · s / 63).
+    // Tables come from this build and are valid; a malformed one adds nothing. Each part is
+    // read once, vertex by vertex, for all 64 amplitudes while its row is in cache; every
+    // offset is the decode rule's (`vertex_offset`, the bits `eval_mesh_table` gives) and each
+    // amplitude's sum adds the parts in the same order, so the result does not depend on the
+    // loop order.
+    let mut slot = vec![u32::MAX; size];
+    for (j, &i) in indices.iter().enumerate() {
+        slot[i as usize] = j as u32;
+    }
+    let mut exact: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
+    for (m, amp) in parts {
+        let n = m.interval_count();
+        let Some(z) = m.zero_index() else { continue };
+        if n == 0 || m.validate().is_err() {
+            continue;
+        }
+        let fs: Vec<f64> = (0..=FULL)
+            .map(|s| amp * f64::from(s) / f64::from(FULL))
+            .collect();
+        for (row, &i) in m.displacements.chunks_exact(n).zip(&m.indices) {
+            let Some(&j) = slot.get(i as usize).filter(|j| **j != u32::MAX) else {
+                continue;
+            };
+            for (e, f) in exact.iter_mut().zip(&fs) {
+                let o = vertex_offset(&m.borders, z, row, *f);
+                let acc = &mut e[j as usize];
+                for c in 0..3 {
+                    acc[c] += o[c];
+                }
+            }
+        }
+    }
     if let Some((shape, fixed)) = guard {
         *guarded = guard_combination(&indices, &mut exact, shape, fixed);
     }
@@ -439,10 +462,11 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         }
         worst
     };
+    // The error of each interval, kept: a split changes only the two intervals it makes.
+    let mut errs: Vec<(f64, i32)> = vec![err(borders[0], borders[1])];
     loop {
         let mut split: Option<(f64, i32)> = None;
-        for w in borders.windows(2) {
-            let (e, at) = err(w[0], w[1]);
+        for &(e, at) in &errs {
             if e > tol && split.is_none_or(|(x, _)| e > x) {
                 split = Some((e, at));
             }
@@ -450,6 +474,8 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         let Some((_, at)) = split else { break };
         let pos = borders.partition_point(|b| *b < at);
         borders.insert(pos, at);
+        let (a, b) = (borders[pos - 1], borders[pos + 1]);
+        errs.splice(pos - 1..pos, [err(a, at), err(at, b)]);
     }
     borders
 }

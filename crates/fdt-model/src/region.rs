@@ -540,7 +540,7 @@ fn limit_folds(
                 free[v.vertex as usize] = (m, v.vertex) != fp_vertex;
             }
         }
-        let skip = crate::metrics::face_openings(ctx, m);
+        let skip = ctx.openings(m);
         let before = w.clone();
         let mut left = fold::limit_weights(
             &g.world,
@@ -548,7 +548,7 @@ fn limit_folds(
             &mut w,
             &free,
             &ds,
-            &skip,
+            skip,
             fold::MAX_COMPRESSION,
         );
         // Then as much margin as the region affords: FAPs that act together (the lip FAPs of
