@@ -7,7 +7,9 @@
 //! the writes and the read of the outputs on faces up to `FDT_BENCH_TABLES_MAX` (default
 //! 60 000), compiled once in the set-up; larger faces get the parse stages and the read floors
 //! only. Beyond those sizes a compile takes minutes (see `docs/performance.md`), and
-//! `fdt-bench-peak` times every stage once instead.
+//! `fdt-bench-peak` times every stage once instead. `FDT_BENCH_FORMATS=fdt` limits the
+//! writes to some of `fdt,wrl,glb` (the 500k face's `.wrl` would be ~7 GB and its `.glb`
+//! exceeds glTF's 4 GiB).
 //! `cargo bench -p fdt-bench --bench stages`
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
@@ -16,6 +18,11 @@ use fdt_bench::stages;
 use fdt_build::Format;
 use std::hint::black_box;
 use std::time::Duration;
+
+/// Whether output `name` is benchmarked (`FDT_BENCH_FORMATS`, default all).
+fn wanted(name: &str) -> bool {
+    std::env::var("FDT_BENCH_FORMATS").map_or(true, |v| v.split(',').any(|f| f.trim() == name))
+}
 
 /// A vertex-count limit from the environment.
 fn limit(var: &str, default: usize) -> usize {
@@ -68,8 +75,15 @@ fn bench(c: &mut Criterion) {
         let opts = stages::compile_options(None);
         let compiled = fdt_build::compile(&face.model, &opts);
         let fdt = stages::render(&face.model, &compiled, Format::Fdt).expect("writes .fdt");
-        let wrl = stages::render(&face.model, &compiled, Format::Wrl).expect("writes .wrl");
-        let glb = stages::render(&face.model, &compiled, Format::Glb).expect("writes .glb");
+        let other = |name: &str, format: Format| -> Vec<u8> {
+            if wanted(name) {
+                stages::render(&face.model, &compiled, format).expect("writes")
+            } else {
+                Vec::new()
+            }
+        };
+        let wrl = other("wrl", Format::Wrl);
+        let glb = other("glb", Format::Glb);
         eprintln!(
             "{label}: {v} vertices, {} triangles; obj {:.2} MB, wrl in {:.2} MB; \
              out: fdt {:.2} MB, wrl {:.2} MB, glb {:.2} MB; {} tables",
@@ -96,6 +110,9 @@ fn bench(c: &mut Criterion) {
             ("wrl", Format::Wrl, &wrl),
             ("glb", Format::Glb, &glb),
         ] {
+            if !wanted(name) {
+                continue;
+            }
             g.throughput(Throughput::Bytes(bytes.len() as u64));
             g.bench_function(format!("write_{name}"), |b| {
                 b.iter(|| black_box(stages::render(&face.model, &compiled, format).expect("w")))

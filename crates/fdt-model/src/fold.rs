@@ -485,27 +485,37 @@ pub fn limit_scales(
     min_orientation: f64,
 ) -> usize {
     let n = positions.len().min(scale.len()).min(free.len());
-    let moving = |v: usize| {
-        offsets
-            .iter()
-            .any(|o| o.get(v).is_some_and(|d| *d != DVec3::ZERO))
-    };
+    let moving = moving_vertices(offsets, n);
     let tris: Vec<[usize; 3]> = triangles
         .iter()
         .enumerate()
         .filter(|(t, _)| !skip.contains(&(*t as u32)))
         .map(|(_, t)| t.map(|v| v as usize))
-        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving(v)))
+        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving[v]))
         .collect();
+    // Triangles of each vertex, so a round revisits only what its changes can affect.
+    let mut touching: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for (i, t) in tris.iter().enumerate() {
+        for &v in t {
+            touching[v].push(i as u32);
+        }
+    }
     let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
     let target = min_orientation + 0.02 * (1.0 - min_orientation);
     let mut acc = vec![0.0f64; n];
     let mut cnt = vec![0u32; n];
+    // A triangle that was not violated and none of whose factors changed is still not violated,
+    // so each round visits the triangles violated in the last one and those touching a changed
+    // factor, in triangle order: the same sums, in the same order, as a sweep of every triangle.
+    let mut active: Vec<u32> = (0..tris.len() as u32).collect();
+    let mut queued = vec![false; tris.len()];
     for _ in 0..MAX_ROUNDS {
-        let mut violated = false;
-        for t in &tris {
+        let mut next: Vec<u32> = Vec::new();
+        for &ti in &active {
+            let t = &tris[ti as usize];
             let p = t.map(|v| positions[v]);
             let b = t.map(|v| scale[v]);
+            let mut violated = false;
             for k in 0..offsets.len() {
                 let (g, s) = orientation(p, t.map(|v| offset(k, v)), b);
                 if g >= min_orientation {
@@ -523,19 +533,51 @@ pub fn limit_scales(
                     }
                 }
             }
-        }
-        if !violated {
-            break;
-        }
-        for v in 0..n {
-            if cnt[v] > 0 {
-                scale[v] = (scale[v] + acc[v] / f64::from(cnt[v])).clamp(0.0, MAX_SCALE);
-                acc[v] = 0.0;
-                cnt[v] = 0;
+            if violated {
+                queued[ti as usize] = true;
+                next.push(ti);
             }
         }
+        if next.is_empty() {
+            break;
+        }
+        for &ti in &active {
+            for &v in &tris[ti as usize] {
+                if cnt[v] == 0 {
+                    continue;
+                }
+                let new = (scale[v] + acc[v] / f64::from(cnt[v])).clamp(0.0, MAX_SCALE);
+                acc[v] = 0.0;
+                cnt[v] = 0;
+                if new != scale[v] {
+                    scale[v] = new;
+                    for &u in &touching[v] {
+                        if !queued[u as usize] {
+                            queued[u as usize] = true;
+                            next.push(u);
+                        }
+                    }
+                }
+            }
+        }
+        next.sort_unstable();
+        for &ti in &next {
+            queued[ti as usize] = false;
+        }
+        active = next;
     }
     turned_over_by_offsets(positions, triangles, offsets, scale, skip)
+}
+
+/// Which of the first `n` vertices some sample of `offsets` moves.
+fn moving_vertices(offsets: &[Vec<DVec3>], n: usize) -> Vec<bool> {
+    let mut moving = vec![false; n];
+    for o in offsets {
+        for (m, d) in moving.iter_mut().zip(o) {
+            *m |= *d != DVec3::ZERO;
+        }
+    }
+    moving
 }
 
 /// How many triangles (those not in `skip`) the offsets `scale_v · offsets[k][v]` turn over
@@ -548,13 +590,15 @@ pub fn turned_over_by_offsets(
     skip: &BTreeSet<u32>,
 ) -> usize {
     let n = positions.len().min(scale.len());
+    let moving = moving_vertices(offsets, n);
     let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
     triangles
         .iter()
         .enumerate()
-        .filter(|(t, _)| !skip.contains(&(*t as u32)))
-        .map(|(_, t)| t.map(|v| v as usize))
-        .filter(|t| t.iter().all(|&v| v < n))
+        .map(|(i, t)| (i, t.map(|v| v as usize)))
+        .filter(|(_, t)| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving[v]))
+        .filter(|(i, _)| !skip.contains(&(*i as u32)))
+        .map(|(_, t)| t)
         .filter(|t| {
             let p = t.map(|v| positions[v]);
             let b = t.map(|v| scale[v]);

@@ -147,13 +147,7 @@ pub fn compile_guarded(
                 ));
             }
             let table = combine(
-                &used,
-                fap_id,
-                def.number,
-                tolerance,
-                &mut notes,
-                kind,
-                shapes,
+                &used, fap_id, def.number, tolerance, &mut notes, kind, shapes,
             );
             let moves = !table.meshes.is_empty() || !table.transforms.is_empty();
             (notes, moves.then_some(table))

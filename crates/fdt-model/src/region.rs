@@ -565,7 +565,7 @@ fn limit_folds(
                 &mut tighter,
                 &free,
                 &ds,
-                &skip,
+                skip,
                 limit,
             );
             if left > limit * 1.001 {

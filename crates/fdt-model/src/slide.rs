@@ -695,7 +695,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             &ids,
             &fixed,
             &mut surface_paths,
-            &skip,
+            skip,
         );
         let paths: Vec<Vec<DVec3>> = surface_paths
             .iter()
