@@ -9,10 +9,11 @@
 //! projection: every triangle whose compression `−D·∇w` exceeds [`MAX_COMPRESSION`] at either end
 //! of the FAP's range has its free weights moved (least norm) onto the limit, all triangles at
 //! once (Jacobi, so the result does not depend on the triangle order and a symmetric mesh keeps
-//! symmetric weights), until none exceeds it. The FP keeps weight 1 and vertices outside the
-//! region keep 0, so the falloff stretches inside the region wherever the region is short along
-//! `D`.
+//! symmetric weights), until none exceeds it or the rounds stall ([`crate::projection`]). The
+//! FP keeps weight 1 and vertices outside the region keep 0, so the falloff stretches inside the
+//! region wherever the region is short along `D`.
 
+use crate::projection::{self, Verdict};
 use glam::DVec3;
 use std::collections::BTreeSet;
 
@@ -20,9 +21,6 @@ use std::collections::BTreeSet;
 /// Below 1 by a margin so that FAPs combined in visemes and expressions, and the depth that
 /// slides add, stay clear of the fold too.
 pub const MAX_COMPRESSION: f64 = 0.35;
-
-/// Most projection rounds.
-pub const MAX_ROUNDS: usize = 2000;
 
 /// A triangle's weight-gradient basis: `∇w = Σ w_i c_i` in the triangle's plane.
 fn gradient_basis(a: DVec3, b: DVec3, c: DVec3) -> Option<[DVec3; 3]> {
@@ -79,10 +77,10 @@ pub fn worst_compression(
 /// `free` says which may change (the group's members but the FP); `skip` are triangles that
 /// are not skin (those closing an opening). Returns the worst compression left.
 ///
-/// Each round is a Jacobi step over the triangles that can be violated: those violated in the
-/// previous round and those touching a weight it changed (a triangle whose weights did not
-/// change keeps its compression), so a round costs what the moving front costs, not the region.
-/// The result is the same as visiting every triangle every round.
+/// The rounds are those of [`crate::projection::run`]: each a Jacobi step over the triangles
+/// that can be violated, so a round costs what the moving front costs, not the region; where
+/// the limit cannot be met they stop after [`projection::STALL_ROUNDS`] without progress, at
+/// the best weights found.
 pub fn limit_weights(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -115,43 +113,24 @@ pub fn limit_weights(
             slopes.push(c.map(|ci| d.dot(ci)));
         }
     }
-    // Which of those triangles use each vertex (compressed rows), to wake them when its
-    // weight changes.
-    let mut start = vec![0u32; n + 1];
-    for tri in &idx {
-        for &v in tri {
-            start[v + 1] += 1;
-        }
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut of_vertex = vec![0u32; start[n] as usize];
-    for (r, tri) in idx.iter().enumerate() {
-        for &v in tri {
-            of_vertex[fill[v] as usize] = r as u32;
-            fill[v] += 1;
-        }
-    }
     // Project onto a slightly stricter limit so that the rounds converge from inside.
     let target = limit * 0.98;
-    let mut acc = vec![0.0f64; weights.len()];
-    let mut cnt = vec![0u32; weights.len()];
-    let mut active: Vec<u32> = (0..idx.len() as u32).collect();
-    let mut woken = vec![false; idx.len()];
-    let mut touched: Vec<usize> = Vec::new();
-    for _ in 0..MAX_ROUNDS {
-        let mut next: Vec<u32> = Vec::new();
-        for &r in &active {
-            let tri = &idx[r as usize];
-            let mut hit = false;
-            for s in &slopes[r as usize * nd..(r as usize + 1) * nd] {
-                let val: f64 = (0..3).map(|k| weights[tri[k]] * s[k]).sum();
+    projection::run(
+        &idx,
+        weights,
+        (0.0, 1.0),
+        Some(projection::STALL_ROUNDS),
+        |r, w, pushes| {
+            let tri = &idx[r];
+            let mut verdict = Verdict::default();
+            for s in &slopes[r * nd..(r + 1) * nd] {
+                let val: f64 = (0..3).map(|k| w[tri[k]] * s[k]).sum();
                 if val >= -limit {
                     continue;
                 }
-                hit = true;
+                verdict.violated = true;
+                verdict.flipped |= val <= -1.0;
+                verdict.excess = verdict.excess.max(-limit - val);
                 let need = -target - val;
                 let denom: f64 = (0..3).filter(|&k| free[tri[k]]).map(|k| s[k] * s[k]).sum();
                 if denom <= 0.0 {
@@ -159,55 +138,13 @@ pub fn limit_weights(
                 }
                 for k in 0..3 {
                     if free[tri[k]] {
-                        if cnt[tri[k]] == 0 {
-                            touched.push(tri[k]);
-                        }
-                        acc[tri[k]] += need * s[k] / denom;
-                        cnt[tri[k]] += 1;
+                        pushes.push(tri[k], need * s[k] / denom);
                     }
                 }
             }
-            if hit {
-                woken[r as usize] = true;
-                next.push(r);
-            }
-        }
-        if next.is_empty() {
-            break;
-        }
-        for &i in &touched {
-            let w = (weights[i] + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
-            acc[i] = 0.0;
-            cnt[i] = 0;
-            if w != weights[i] {
-                weights[i] = w;
-                for &r in &of_vertex[start[i] as usize..start[i + 1] as usize] {
-                    if !woken[r as usize] {
-                        woken[r as usize] = true;
-                        next.push(r);
-                    }
-                }
-            }
-        }
-        touched.clear();
-        // Visit in triangle order, as a full sweep would (the sums add in the same order): a
-        // large set is read off the flags in one pass, a small one sorted.
-        if next.len() > idx.len() / 32 {
-            next.clear();
-            for (r, w) in woken.iter_mut().enumerate() {
-                if *w {
-                    next.push(r as u32);
-                    *w = false;
-                }
-            }
-        } else {
-            next.sort_unstable();
-            for &r in &next {
-                woken[r as usize] = false;
-            }
-        }
-        active = next;
-    }
+            verdict
+        },
+    );
     worst_compression(positions, triangles, weights, displacements, skip)
 }
 
@@ -316,9 +253,21 @@ pub fn blend_on_surface(
         .collect();
     let mut lambda = vec![0.0f64; ids.len()];
     let rounds = (top / BLEND_STEP).ceil() as usize + 1;
+    // The triangles of each row: after the first round only those with a corner that was
+    // bumped can turn differently (one turned with no corner left to bump stays as it is).
+    let mut of_row: Vec<Vec<u32>> = vec![Vec::new(); ids.len()];
+    for (i, t) in tris.iter().enumerate() {
+        for &v in t {
+            if let Some(r) = of_row.get_mut(row[v]) {
+                r.push(i as u32);
+            }
+        }
+    }
+    let mut check: Vec<u32> = (0..tris.len() as u32).collect();
+    let mut queued = vec![false; tris.len()];
     for _ in 0..rounds {
         let mut bump = vec![false; ids.len()];
-        for t in &tris {
+        for t in check.iter().map(|&i| &tris[i as usize]) {
             if (0..borders).any(|k| turn(positions, &row, paths, t, k) < MIN_NORMAL_COSINE) {
                 for &v in t {
                     let r = row[v];
@@ -331,9 +280,16 @@ pub fn blend_on_surface(
         if !bump.iter().any(|b| *b) {
             break;
         }
+        let mut next = Vec::new();
         for r in 0..ids.len() {
             if !bump[r] {
                 continue;
+            }
+            for &i in &of_row[r] {
+                if !queued[i as usize] {
+                    queued[i as usize] = true;
+                    next.push(i);
+                }
             }
             lambda[r] = (lambda[r] + BLEND_STEP).min(top);
             let l = lambda[r];
@@ -351,6 +307,11 @@ pub fn blend_on_surface(
                 }
             }
         }
+        next.sort_unstable();
+        for &i in &next {
+            queued[i as usize] = false;
+        }
+        check = next;
     }
     let mut back = vec![false; ids.len()];
     for t in &tris {
@@ -394,39 +355,43 @@ pub fn unfold_paths(
     skip: &BTreeSet<u32>,
 ) -> usize {
     let n = positions.len();
-    let borders = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let mut offsets = vec![vec![DVec3::ZERO; n]; borders];
-    let mut free = vec![false; n];
+    let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
+    // The last row of a vertex listed twice is the one that counts.
+    let mut row = vec![usize::MAX; n];
     for (r, &v) in ids.iter().enumerate() {
-        let v = v as usize;
-        if v >= n {
-            continue;
-        }
-        free[v] = !fixed.get(r).copied().unwrap_or(true);
-        for (k, d) in paths.get(r).into_iter().flatten().enumerate() {
-            offsets[k][v] = *d;
+        if let Some(x) = row.get_mut(v as usize) {
+            *x = r;
         }
     }
-    let mut scale = vec![1.0; n];
-    let before = turned_over_by_offsets(positions, triangles, &offsets, &scale, skip);
+    let problem = ScaleProblem::new(positions, triangles, skip, samples, n, |v, k| {
+        match row[v] {
+            usize::MAX => None,
+            r => Some((
+                paths
+                    .get(r)
+                    .and_then(|p| p.get(k))
+                    .copied()
+                    .unwrap_or(DVec3::ZERO),
+                !fixed.get(r).copied().unwrap_or(true),
+            )),
+        }
+    });
+    let mut scale = vec![1.0; problem.vertex.len()];
+    let before = problem.turned_over(&scale);
     if before == 0 {
         return 0;
     }
-    let after = limit_scales(
-        positions,
-        triangles,
-        &offsets,
-        &mut scale,
-        &free,
-        skip,
-        MIN_PATH_ORIENTATION,
-    );
+    let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
     if after >= before {
         return 0;
     }
+    let mut factor = vec![1.0; n];
+    for (l, &v) in problem.vertex.iter().enumerate() {
+        factor[v] = scale[l];
+    }
     let mut changed = 0;
     for (r, &v) in ids.iter().enumerate() {
-        let Some(k) = scale.get(v as usize).copied() else {
+        let Some(k) = factor.get(v as usize).copied() else {
             continue;
         };
         if k != 1.0
@@ -445,18 +410,165 @@ pub fn unfold_paths(
 pub const MAX_SCALE: f64 = 2.0;
 
 /// How far a triangle of a group moved by per-vertex offsets `β_v u_v` keeps its neutral
-/// orientation: `n·n′ / |n|²` (1 when it does not change, ≤ 0 when it is turned over).
-fn orientation(p: [DVec3; 3], u: [DVec3; 3], b: [f64; 3]) -> (f64, [f64; 3]) {
-    let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
-    let nn = n0.length_squared();
+/// orientation `n0` (with `nn = |n0|²`): `n0·n′ / nn` (1 when it does not change, ≤ 0 when it
+/// is turned over), and its derivatives by the three factors.
+fn orientation(p: [DVec3; 3], n0: DVec3, nn: f64, u: [DVec3; 3], b: [f64; 3]) -> (f64, [f64; 3]) {
     if nn.is_nan() || nn <= 0.0 {
         return (1.0, [0.0; 3]);
     }
-    let q = [0, 1, 2].map(|k| p[k] + u[k] * b[k]);
-    let n1 = (q[1] - q[0]).cross(q[2] - q[0]);
+    // Written out: this runs for every triangle, sample and round.
+    let q0 = p[0] + u[0] * b[0];
+    let q1 = p[1] + u[1] * b[1];
+    let q2 = p[2] + u[2] * b[2];
+    let n1 = (q1 - q0).cross(q2 - q0);
     // d n′ / d β_k = u_k × (q_{k+1} − q_{k+2}).
-    let s = [0, 1, 2].map(|k| n0.dot(u[k].cross(q[(k + 1) % 3] - q[(k + 2) % 3])) / nn);
-    (n0.dot(n1) / nn, s)
+    let s0 = n0.dot(u[0].cross(q1 - q2)) / nn;
+    let s1 = n0.dot(u[1].cross(q2 - q0)) / nn;
+    let s2 = n0.dot(u[2].cross(q0 - q1)) / nn;
+    (n0.dot(n1) / nn, [s0, s1, s2])
+}
+
+/// The part of a mesh that per-vertex offsets move: its triangles that have a moving corner
+/// (in mesh order, over local vertex numbers), their corners, and the offsets by sample.
+struct ScaleProblem {
+    /// The mesh vertex of each local vertex.
+    vertex: Vec<usize>,
+    /// Corners, local.
+    tris: Vec<[usize; 3]>,
+    /// Each triangle's neutral normal and its squared length.
+    normal: Vec<(DVec3, f64)>,
+    /// Local positions.
+    p: Vec<DVec3>,
+    /// `u[l * samples + k]`: local vertex `l`'s offset in sample `k`.
+    u: Vec<DVec3>,
+    samples: usize,
+    free: Vec<bool>,
+}
+
+impl ScaleProblem {
+    /// `offset(v, k)`: mesh vertex `v`'s offset in sample `k` and whether its factor may change,
+    /// or `None` for a vertex outside the group (still, fixed). Vertices at or past `n` are
+    /// not part of the problem, nor are triangles with such a corner or in `skip`.
+    fn new(
+        positions: &[DVec3],
+        triangles: &[[u32; 3]],
+        skip: &BTreeSet<u32>,
+        samples: usize,
+        n: usize,
+        offset: impl Fn(usize, usize) -> Option<(DVec3, bool)>,
+    ) -> Self {
+        let n = n.min(positions.len());
+        let moving: Vec<bool> = (0..n)
+            .map(|v| (0..samples).any(|k| offset(v, k).is_some_and(|(d, _)| d != DVec3::ZERO)))
+            .collect();
+        let mut local = vec![usize::MAX; n];
+        let mut vertex = Vec::new();
+        let mut tris = Vec::new();
+        for (t, tri) in triangles.iter().enumerate() {
+            let tri = tri.map(|v| v as usize);
+            if !tri.iter().all(|&v| v < n) || !tri.iter().any(|&v| moving[v]) {
+                continue;
+            }
+            if skip.contains(&(t as u32)) {
+                continue;
+            }
+            tris.push(tri.map(|v| {
+                if local[v] == usize::MAX {
+                    local[v] = vertex.len();
+                    vertex.push(v);
+                }
+                local[v]
+            }));
+        }
+        let p: Vec<DVec3> = vertex.iter().map(|&v| positions[v]).collect();
+        let mut u = Vec::with_capacity(vertex.len() * samples);
+        let mut free = Vec::with_capacity(vertex.len());
+        for &v in &vertex {
+            let f = offset(v, 0).is_some_and(|(_, f)| f);
+            free.push(f);
+            for k in 0..samples {
+                u.push(offset(v, k).map_or(DVec3::ZERO, |(d, _)| d));
+            }
+        }
+        let normal = tris
+            .iter()
+            .map(|t| {
+                let n0 = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
+                (n0, n0.length_squared())
+            })
+            .collect();
+        ScaleProblem {
+            vertex,
+            tris,
+            normal,
+            p,
+            u,
+            samples,
+            free,
+        }
+    }
+
+    fn offsets(&self, t: &[usize; 3], k: usize) -> [DVec3; 3] {
+        let at = |v: usize| self.u[v * self.samples + k];
+        [at(t[0]), at(t[1]), at(t[2])]
+    }
+
+    /// How many triangles the factors `scale` (local) turn over in some sample.
+    fn turned_over(&self, scale: &[f64]) -> usize {
+        (0..self.tris.len())
+            .filter(|&i| {
+                let t = &self.tris[i];
+                let (n0, nn) = self.normal[i];
+                let p = t.map(|v| self.p[v]);
+                let b = t.map(|v| scale[v]);
+                (0..self.samples).any(|k| {
+                    let u = self.offsets(t, k);
+                    u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, b).0 <= 0.0
+                })
+            })
+            .count()
+    }
+
+    /// [`limit_scales`] on the local factors; returns how many triangles stay turned over.
+    fn limit(&self, scale: &mut [f64], min_orientation: f64) -> usize {
+        let target = min_orientation + 0.02 * (1.0 - min_orientation);
+        projection::run(
+            &self.tris,
+            scale,
+            (0.0, MAX_SCALE),
+            Some(projection::STALL_ROUNDS),
+            |i, b, pushes| {
+                let t = &self.tris[i];
+                let (n0, nn) = self.normal[i];
+                let p = t.map(|v| self.p[v]);
+                let bt = t.map(|v| b[v]);
+                let mut verdict = Verdict::default();
+                for k in 0..self.samples {
+                    let (g, s) = orientation(p, n0, nn, self.offsets(t, k), bt);
+                    if g >= min_orientation {
+                        continue;
+                    }
+                    verdict.violated = true;
+                    verdict.flipped |= g <= 0.0;
+                    verdict.excess = verdict.excess.max(min_orientation - g);
+                    let denom: f64 = (0..3)
+                        .filter(|&c| self.free[t[c]])
+                        .map(|c| s[c] * s[c])
+                        .sum();
+                    if denom.is_nan() || denom <= 0.0 {
+                        continue;
+                    }
+                    for c in 0..3 {
+                        if self.free[t[c]] {
+                            pushes.push(t[c], (target - g) * s[c] / denom);
+                        }
+                    }
+                }
+                verdict
+            },
+        );
+        self.turned_over(scale)
+    }
 }
 
 /// Scales the offsets of vertices (each by its own factor in [0, [`MAX_SCALE`]]) until no
@@ -472,9 +584,10 @@ fn orientation(p: [DVec3; 3], u: [DVec3; 3], b: [f64; 3]) -> (f64, [f64; 3]) {
 /// give way (the falloff stretches, as [`limit_weights`] stretches it). Only `free` vertices change
 /// (feature points keep their full offsets, so every FAP's FP still moves as specified);
 /// `skip` are triangles that are not skin. The violating triangles move their free factors
-/// (least norm along the gradient of the orientation) onto the bound, all at once (Jacobi, so
-/// the result does not depend on the triangle order), round after round. Returns how many
-/// triangles still turn over in some sample.
+/// (least norm along the gradient of the orientation) onto the bound in projection rounds
+/// ([`crate::projection`]); where the bounds conflict, the rounds stop after
+/// [`projection::STALL_ROUNDS`] without progress at the best factors found (fewest triangles turned
+/// over). Returns how many triangles still turn over in some sample.
 pub fn limit_scales(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -485,99 +598,15 @@ pub fn limit_scales(
     min_orientation: f64,
 ) -> usize {
     let n = positions.len().min(scale.len()).min(free.len());
-    let moving = moving_vertices(offsets, n);
-    let tris: Vec<[usize; 3]> = triangles
-        .iter()
-        .enumerate()
-        .filter(|(t, _)| !skip.contains(&(*t as u32)))
-        .map(|(_, t)| t.map(|v| v as usize))
-        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving[v]))
-        .collect();
-    // Triangles of each vertex, so a round revisits only what its changes can affect.
-    let mut touching: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for (i, t) in tris.iter().enumerate() {
-        for &v in t {
-            touching[v].push(i as u32);
-        }
+    let problem = ScaleProblem::new(positions, triangles, skip, offsets.len(), n, |v, k| {
+        Some((offsets[k].get(v).copied().unwrap_or(DVec3::ZERO), free[v]))
+    });
+    let mut local: Vec<f64> = problem.vertex.iter().map(|&v| scale[v]).collect();
+    let left = problem.limit(&mut local, min_orientation);
+    for (l, &v) in problem.vertex.iter().enumerate() {
+        scale[v] = local[l];
     }
-    let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
-    let target = min_orientation + 0.02 * (1.0 - min_orientation);
-    let mut acc = vec![0.0f64; n];
-    let mut cnt = vec![0u32; n];
-    // A triangle that was not violated and none of whose factors changed is still not violated,
-    // so each round visits the triangles violated in the last one and those touching a changed
-    // factor, in triangle order: the same sums, in the same order, as a sweep of every triangle.
-    let mut active: Vec<u32> = (0..tris.len() as u32).collect();
-    let mut queued = vec![false; tris.len()];
-    for _ in 0..MAX_ROUNDS {
-        let mut next: Vec<u32> = Vec::new();
-        for &ti in &active {
-            let t = &tris[ti as usize];
-            let p = t.map(|v| positions[v]);
-            let b = t.map(|v| scale[v]);
-            let mut violated = false;
-            for k in 0..offsets.len() {
-                let (g, s) = orientation(p, t.map(|v| offset(k, v)), b);
-                if g >= min_orientation {
-                    continue;
-                }
-                violated = true;
-                let denom: f64 = (0..3).filter(|&i| free[t[i]]).map(|i| s[i] * s[i]).sum();
-                if denom.is_nan() || denom <= 0.0 {
-                    continue;
-                }
-                for i in 0..3 {
-                    if free[t[i]] {
-                        acc[t[i]] += (target - g) * s[i] / denom;
-                        cnt[t[i]] += 1;
-                    }
-                }
-            }
-            if violated {
-                queued[ti as usize] = true;
-                next.push(ti);
-            }
-        }
-        if next.is_empty() {
-            break;
-        }
-        for &ti in &active {
-            for &v in &tris[ti as usize] {
-                if cnt[v] == 0 {
-                    continue;
-                }
-                let new = (scale[v] + acc[v] / f64::from(cnt[v])).clamp(0.0, MAX_SCALE);
-                acc[v] = 0.0;
-                cnt[v] = 0;
-                if new != scale[v] {
-                    scale[v] = new;
-                    for &u in &touching[v] {
-                        if !queued[u as usize] {
-                            queued[u as usize] = true;
-                            next.push(u);
-                        }
-                    }
-                }
-            }
-        }
-        next.sort_unstable();
-        for &ti in &next {
-            queued[ti as usize] = false;
-        }
-        active = next;
-    }
-    turned_over_by_offsets(positions, triangles, offsets, scale, skip)
-}
-
-/// Which of the first `n` vertices some sample of `offsets` moves.
-fn moving_vertices(offsets: &[Vec<DVec3>], n: usize) -> Vec<bool> {
-    let mut moving = vec![false; n];
-    for o in offsets {
-        for (m, d) in moving.iter_mut().zip(o) {
-            *m |= *d != DVec3::ZERO;
-        }
-    }
-    moving
+    left
 }
 
 /// How many triangles (those not in `skip`) the offsets `scale_v · offsets[k][v]` turn over
@@ -590,24 +619,11 @@ pub fn turned_over_by_offsets(
     skip: &BTreeSet<u32>,
 ) -> usize {
     let n = positions.len().min(scale.len());
-    let moving = moving_vertices(offsets, n);
-    let offset = |k: usize, v: usize| offsets[k].get(v).copied().unwrap_or(DVec3::ZERO);
-    triangles
-        .iter()
-        .enumerate()
-        .map(|(i, t)| (i, t.map(|v| v as usize)))
-        .filter(|(_, t)| t.iter().all(|&v| v < n) && t.iter().any(|&v| moving[v]))
-        .filter(|(i, _)| !skip.contains(&(*i as u32)))
-        .map(|(_, t)| t)
-        .filter(|t| {
-            let p = t.map(|v| positions[v]);
-            let b = t.map(|v| scale[v]);
-            (0..offsets.len()).any(|k| {
-                let u = t.map(|v| offset(k, v));
-                u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, u, b).0 <= 0.0
-            })
-        })
-        .count()
+    let problem = ScaleProblem::new(positions, triangles, skip, offsets.len(), n, |v, k| {
+        Some((offsets[k].get(v).copied().unwrap_or(DVec3::ZERO), false))
+    });
+    let local: Vec<f64> = problem.vertex.iter().map(|&v| scale[v]).collect();
+    problem.turned_over(&local)
 }
 
 #[cfg(test)]

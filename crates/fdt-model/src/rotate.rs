@@ -12,6 +12,7 @@
 //! [`crate::fold::MAX_COMPRESSION`] at either end of the range.
 
 use crate::pivot::{EyePivot, PivotSource as PivotSource2, Sphere};
+use crate::projection::Verdict;
 use fdt_scene::{MeshId, Scene};
 use fdt_semantics::fap_impl::{Axis as FaceAxis, FapImpl, PivotSource};
 use fdt_semantics::standard::standard;
@@ -889,41 +890,29 @@ pub fn limit_rotation_weights(
         .copied()
         .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| free.get(v) == Some(&true)))
         .collect();
+    let neutral: Vec<[DVec3; 3]> = tris.iter().map(|t| t.map(|v| rot.group[v].world)).collect();
     let target = 1.0 - limit * 0.98;
-    let mut acc = vec![0.0f64; n];
-    let mut cnt = vec![0u32; n];
-    let mut worst = 0.0f64;
-    for round in 0..=crate::fold::MAX_ROUNDS {
-        worst = 0.0;
-        let mut violated = false;
-        for t in &tris {
-            let p0 = t.map(|v| rot.group[v].world);
-            let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
-            let nn = n0.length_squared();
-            if nn.is_nan() || nn <= 0.0 {
-                continue;
-            }
-            let w = t.map(|v| rot.group[v].weight);
+    let (origin, axis) = (rot.origin, rot.axis);
+    let mut weights: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+    crate::projection::run(
+        &tris,
+        &mut weights,
+        (0.0, 1.0),
+        Some(crate::projection::STALL_ROUNDS),
+        |i, w, pushes| {
+            let t = &tris[i];
+            let w = t.map(|v| w[v]);
+            let mut verdict = Verdict::default();
             for &theta in &thetas {
-                let turned = |k: usize| {
-                    let q = DQuat::from_axis_angle(rot.axis, w[k] * theta);
-                    rot.origin + q * (p0[k] - rot.origin)
+                let Some((g, s)) = turned_orientation(origin, axis, neutral[i], w, theta) else {
+                    continue;
                 };
-                let p1 = [turned(0), turned(1), turned(2)];
-                let mean = (w[0] + w[1] + w[2]) / 3.0;
-                let r0 = DQuat::from_axis_angle(rot.axis, mean * theta) * n0;
-                let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
-                let g = r0.dot(n1) / nn;
-                worst = worst.max(1.0 - g);
                 if g >= 1.0 - limit {
                     continue;
                 }
-                violated = true;
-                // d n′ / d w_k = t_k × (p′_{k+1} − p′_{k+2}), t_k the corner's arc tangent.
-                let s: [f64; 3] = [0, 1, 2].map(|k| {
-                    let tk = rot.axis.cross(p1[k] - rot.origin) * theta;
-                    r0.dot(tk.cross(p1[(k + 1) % 3] - p1[(k + 2) % 3])) / nn
-                });
+                verdict.violated = true;
+                verdict.flipped |= g <= 0.0;
+                verdict.excess = verdict.excess.max(1.0 - limit - g);
                 let denom: f64 = (0..3).filter(|&k| free[t[k]]).map(|k| s[k] * s[k]).sum();
                 if denom.is_nan() || denom <= 0.0 {
                     continue;
@@ -931,25 +920,57 @@ pub fn limit_rotation_weights(
                 let need = target - g;
                 for k in 0..3 {
                     if free[t[k]] {
-                        acc[t[k]] += need * s[k] / denom;
-                        cnt[t[k]] += 1;
+                        pushes.push(t[k], need * s[k] / denom);
                     }
                 }
             }
-        }
-        if !violated || round == crate::fold::MAX_ROUNDS {
-            break;
-        }
-        for i in 0..n {
-            if cnt[i] > 0 {
-                let w = &mut rot.group[i].weight;
-                *w = (*w + acc[i] / f64::from(cnt[i])).clamp(0.0, 1.0);
-                acc[i] = 0.0;
-                cnt[i] = 0;
+            verdict
+        },
+    );
+    for (g, w) in rot.group.iter_mut().zip(&weights) {
+        g.weight = *w;
+    }
+    let mut worst = 0.0f64;
+    for (i, t) in tris.iter().enumerate() {
+        let w = t.map(|v| weights[v]);
+        for &theta in &thetas {
+            if let Some((g, _)) = turned_orientation(origin, axis, neutral[i], w, theta) {
+                worst = worst.max(1.0 - g);
             }
         }
     }
     worst
+}
+
+/// A rotated triangle's orientation relative to its mean turn, `g = (R(w̄θ)·n)·n′ / |n|²`,
+/// and its derivatives by the corners' weights; `None` for a degenerate triangle.
+fn turned_orientation(
+    origin: DVec3,
+    axis: DVec3,
+    p0: [DVec3; 3],
+    w: [f64; 3],
+    theta: f64,
+) -> Option<(f64, [f64; 3])> {
+    let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+    let nn = n0.length_squared();
+    if nn.is_nan() || nn <= 0.0 {
+        return None;
+    }
+    let turned = |k: usize| {
+        let q = DQuat::from_axis_angle(axis, w[k] * theta);
+        origin + q * (p0[k] - origin)
+    };
+    let p1 = [turned(0), turned(1), turned(2)];
+    let mean = (w[0] + w[1] + w[2]) / 3.0;
+    let r0 = DQuat::from_axis_angle(axis, mean * theta) * n0;
+    let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+    let g = r0.dot(n1) / nn;
+    // d n′ / d w_k = t_k × (p′_{k+1} − p′_{k+2}), t_k the corner's arc tangent.
+    let s: [f64; 3] = [0, 1, 2].map(|k| {
+        let tk = axis.cross(p1[k] - origin) * theta;
+        r0.dot(tk.cross(p1[(k + 1) % 3] - p1[(k + 2) % 3])) / nn
+    });
+    Some((g, s))
 }
 
 #[cfg(test)]

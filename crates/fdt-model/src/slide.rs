@@ -327,12 +327,17 @@ struct Track {
 /// Puts the border samples that frontal localisation could not place on the nearest point of
 /// the neutral surface (within the vertex's frontal displacement).
 fn project_unplaced(g: &MeshGeom, q: DVec3, moves: &[DVec2], jump: f64, t: &mut Track) {
+    let mut hint = None;
     for (k, xy) in moves.iter().enumerate() {
         if *xy == DVec2::ZERO || t.tri.get(k).is_none_or(|x| x.is_some()) {
             continue;
         }
         let target = q + xy.extend(t.z[k] - q.z);
-        if let Some((_, c)) = g.surface().closest_within(target, xy.length() + jump) {
+        let found = g
+            .surface()
+            .closest_within_from(target, xy.length() + jump, hint);
+        hint = found.map(|(t, _)| t);
+        if let Some((_, c)) = found {
             t.off[k] = Some(c - q);
         }
     }
@@ -669,12 +674,15 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         }
         let skip = ctx.openings(*m);
         let surf = g.surface();
+        let hint = std::cell::Cell::new(None);
         let project = |r: usize, d: DVec3| -> DVec3 {
             let Some(q) = ids.get(r).and_then(|v| g.face.get(*v as usize)) else {
                 return d;
             };
-            surf.closest_within(*q + d, d.length() + jump)
-                .map_or(d, |(_, c)| c - *q)
+            // Calls come row by row, border by border: the last answer is a near hint.
+            let found = surf.closest_within_from(*q + d, d.length() + jump, hint.get());
+            hint.set(found.map(|(t, _)| t));
+            found.map_or(d, |(_, c)| c - *q)
         };
         let blended = fold::blend_on_surface(
             &g.face,

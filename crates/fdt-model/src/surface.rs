@@ -216,6 +216,10 @@ impl Surface {
         }
     }
 
+    fn triangle_count(&self) -> usize {
+        self.triangles.len()
+    }
+
     fn corners(&self, t: u32) -> [DVec3; 3] {
         let tri = self.triangles[t as usize];
         tri.map(|v| self.positions[v as usize])
@@ -252,8 +256,9 @@ impl Surface {
     /// first, skipping every node whose box is farther than the best triangle so far (the boxes
     /// hold their triangles, so that distance bounds theirs). The answer is the one a test of
     /// every triangle within `max` gives; the work is a few leaves near `p`, however far `p` is
-    /// from the surface.
-    fn nearest_within(&self, p: DVec3, max: f64) -> Option<(f64, u32, DVec3)> {
+    /// from the surface. A `hint` (a triangle likely near, such as the last answer for a point
+    /// close by) starts the bound; it changes the work, not the answer.
+    fn nearest_within(&self, p: DVec3, max: f64, hint: Option<u32>) -> Option<(f64, u32, DVec3)> {
         let bvh = self.bvh.as_ref()?;
         if max.is_nan() || max < 0.0 || !p.is_finite() || bvh.nodes.is_empty() {
             return None;
@@ -263,7 +268,14 @@ impl Surface {
             let hi = DVec3::new(f64::from(a.max.x), f64::from(a.max.y), f64::from(a.max.z));
             (lo - p).max(p - hi).max(DVec3::ZERO).length()
         };
-        let mut best: Option<(f64, u32, DVec3)> = None;
+        let mut best: Option<(f64, u32, DVec3)> = hint
+            .filter(|t| (*t as usize) < self.triangle_count())
+            .and_then(|t| {
+                let [a, b, c] = self.corners(t);
+                let q = closest_point_on_triangle(p, a, b, c);
+                let d = p.distance(q);
+                (d <= max).then_some((d, t, q))
+            });
         let mut stack: Vec<(f64, u32)> = vec![(box_distance(bvh.nodes[0].aabb()), 0)];
         while let Some((dist, node)) = stack.pop() {
             let bound = best.map_or(max, |b| b.0.min(max));
@@ -356,12 +368,23 @@ impl Surface {
     /// The nearest point of the surface to `p` and its triangle, when it is at most `max` away.
     /// Ties go to the lower triangle index.
     pub fn closest_within(&self, p: DVec3, max: f64) -> Option<(u32, DVec3)> {
-        self.nearest_within(p, max).map(|(_, t, q)| (t, q))
+        self.nearest_within(p, max, None).map(|(_, t, q)| (t, q))
+    }
+
+    /// [`Surface::closest_within`] starting from a `hint` triangle (the answer for a point close
+    /// by): the same answer, found with less work when the hint is near.
+    pub fn closest_within_from(
+        &self,
+        p: DVec3,
+        max: f64,
+        hint: Option<u32>,
+    ) -> Option<(u32, DVec3)> {
+        self.nearest_within(p, max, hint).map(|(_, t, q)| (t, q))
     }
 
     /// The distance from `p` to the surface, when it is at most `max`.
     pub fn distance_within(&self, p: DVec3, max: f64) -> Option<f64> {
-        self.nearest_within(p, max).map(|(d, _, _)| d)
+        self.nearest_within(p, max, None).map(|(d, _, _)| d)
     }
 }
 
@@ -527,6 +550,14 @@ mod tests {
                             "at {q} within {max}"
                         );
                         assert_eq!(s.distance_within(q, max), every.map(|e| e.0));
+                        // Any hint, near or far or out of range, gives the same answer.
+                        for hint in [0, 7, (t.len() / 2) as u32, t.len() as u32 + 3] {
+                            assert_eq!(
+                                s.closest_within_from(q, max, Some(hint)),
+                                every.map(|(_, k, c)| (k, c)),
+                                "at {q} within {max} from {hint}"
+                            );
+                        }
                     }
                 }
             }
