@@ -9,7 +9,8 @@
 //! linear interpolation would leave the arc by more than the tolerance (and, for eyelids, where a
 //! chord would cut into the eyeball). Before that, the skin's weights go through the rotation's
 //! fold guard ([`limit_rotation_weights`]): no skin triangle may be compressed past
-//! [`crate::fold::MAX_COMPRESSION`] at either end of the range.
+//! [`crate::fold::MAX_COMPRESSION`] at either end of the range; the ridges its vertex-by-vertex
+//! projection can leave are then flattened ([`flatten_ridges`]) and the limit applied again.
 
 use crate::pivot::{EyePivot, PivotSource as PivotSource2, Sphere};
 use fdt_scene::{MeshId, Scene};
@@ -821,6 +822,23 @@ fn guard_folds(
             for (g, w) in rot.group.iter_mut().zip(&unguarded) {
                 g.weight = *w;
             }
+        } else {
+            // The guard's projection lowers the weights of the triangles it corrects, vertex by
+            // vertex, and can leave a ridge (a column of vertices whose left and right
+            // corrections cancel) that turns a chin or a lip into a V. A rotated group is one
+            // body: flatten such ridges, keeping the result only where it folds no more.
+            let guarded: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+            flatten_ridges(rot, &tris, &free, RIDGE_ROUNDS);
+            limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
+            let smooth: Vec<usize> = probes
+                .iter()
+                .map(|f| turned_over(rot, &tris, &[*f]))
+                .collect();
+            if smooth.iter().zip(&now).any(|(n, b)| n > b) {
+                for (g, w) in rot.group.iter_mut().zip(&guarded) {
+                    g.weight = *w;
+                }
+            }
         }
         rot.group.truncate(base);
     }
@@ -832,6 +850,45 @@ fn guard_folds(
         .count();
     rot.group.retain(|g| g.weight > 0.0);
     changed
+}
+
+/// Rounds of [`flatten_ridges`] after the rotation fold guard.
+pub const RIDGE_ROUNDS: usize = 8;
+
+/// Lowers every `free` group weight that stands above the mean of its neighbours (by the
+/// edges of `triangles`, group indices) to that mean, `rounds` times (Jacobi). A weight field
+/// that the fold guard left smooth does not change much; a ridge one vertex wide (a vertex far
+/// above its neighbours) comes down to them. Weights only decrease, so each triangle's
+/// compression `−D·∇w` can only shrink where the field flattens.
+pub fn flatten_ridges(rot: &mut Rotation, triangles: &[[usize; 3]], free: &[bool], rounds: usize) {
+    let n = rot.group.len();
+    let mut nb: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for t in triangles {
+        if t.iter().any(|&v| v >= n) {
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            nb[a].push(b);
+            nb[b].push(a);
+        }
+    }
+    for list in &mut nb {
+        list.sort_unstable();
+        list.dedup();
+    }
+    for _ in 0..rounds {
+        let w: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+        for i in 0..n {
+            if !free.get(i).copied().unwrap_or(false) || nb[i].is_empty() {
+                continue;
+            }
+            let mean = nb[i].iter().map(|&j| w[j]).sum::<f64>() / nb[i].len() as f64;
+            if mean < w[i] {
+                rot.group[i].weight = mean;
+            }
+        }
+    }
 }
 
 /// How many of `triangles` (group indices) turn over at some amplitude of `ends`.
@@ -1015,5 +1072,61 @@ mod tests {
                 .filter(|g| g.world.y < -0.99)
                 .all(|g| g.weight < 0.05)
         );
+    }
+
+    #[test]
+    fn flatten_ridges_lowers_a_one_vertex_ridge_and_raises_nothing() {
+        // A 5 × 5 grid of weight 0.5 with a ridge of weight 1 down its middle column.
+        let n = 5;
+        let mut group = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                group.push(GroupVertex {
+                    mesh: MeshId(0),
+                    vertex: (j * n + i) as u32,
+                    world: DVec3::new(i as f64, -(j as f64), 0.0),
+                    weight: if i == 2 { 1.0 } else { 0.5 },
+                    max_error: f64::INFINITY,
+                });
+            }
+        }
+        let mut tris = Vec::new();
+        for j in 0..n - 1 {
+            for i in 0..n - 1 {
+                let (a, b, c, d) = (
+                    j * n + i,
+                    j * n + i + 1,
+                    (j + 1) * n + i,
+                    (j + 1) * n + i + 1,
+                );
+                tris.push([a, b, d]);
+                tris.push([a, d, c]);
+            }
+        }
+        let origin = DVec3::new(0.0, 0.0, -1.0);
+        let law = AngleLaw::new(origin, DVec3::X, DVec3::ZERO, -DVec3::Y, 0.001).unwrap();
+        let mut rot = Rotation {
+            origin,
+            axis: DVec3::X,
+            law,
+            group,
+        };
+        // The FP (top of the ridge) is not free and keeps its weight.
+        let free: Vec<bool> = (0..n * n).map(|k| k != 2).collect();
+        let before: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+        flatten_ridges(&mut rot, &tris, &free, 8);
+        assert_eq!(rot.group[2].weight, 1.0);
+        for (g, b) in rot.group.iter().zip(&before) {
+            assert!(g.weight <= *b, "a weight rose: {b} -> {}", g.weight);
+        }
+        // Below the FP the ridge comes most of the way down to its sides.
+        let mid = rot.group[2 * n + 2].weight;
+        assert!(mid < 0.75, "{mid}");
+        // A flat field does not change.
+        for g in rot.group.iter_mut() {
+            g.weight = 0.5;
+        }
+        flatten_ridges(&mut rot, &tris, &free, 8);
+        assert!(rot.group.iter().all(|g| g.weight == 0.5));
     }
 }

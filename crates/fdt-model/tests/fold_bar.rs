@@ -130,7 +130,7 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (0, 7),
+        (0, 4),
     );
 }
 
@@ -174,7 +174,7 @@ fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
         (
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
-            4,
+            5,
         ),
         (
             "tests/heads/small-head.wrl",

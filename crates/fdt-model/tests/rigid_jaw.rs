@@ -32,6 +32,11 @@ fn jaw_weights(h: &Head) -> Vec<WeightedVertex> {
         .collect()
 }
 
+/// The end of open_jaw's range in the default table: the tests open the jaw that far.
+fn jaw_end(h: &Head) -> i32 {
+    h.model.fap_table.get(3).unwrap().range[1]
+}
+
 fn jaw(h: &Head) -> RotateOutput {
     let entry = h.model.fap_table.get(3).unwrap();
     build(&h.model, 3, entry, &jaw_weights(h), None).unwrap()
@@ -54,12 +59,12 @@ fn chin_moves_down_by_f_mns_within_one_percent() {
         "open_jaw is unidirectional: {:?}",
         out.borders
     );
-    assert_eq!(*out.borders.last().unwrap(), 1080);
+    assert_eq!(*out.borders.last().unwrap(), jaw_end(&h));
     let v = match h.model.feature_points[&FpId::new(2, 1)].source {
         fdt_semantics::FpSource::Vertex { vertex, .. } => vertex as usize,
         _ => unreachable!(),
     };
-    for f in (20..=1080).step_by(20) {
+    for f in (20..=jaw_end(&h)).step_by(20) {
         let f = f64::from(f);
         let p = world(&h, h.skin, &out, f)[v];
         let d = p - h.model.scene.mesh(h.skin).positions[v];
@@ -94,7 +99,7 @@ fn teeth_and_tongue_turn_rigidly_with_the_chin() {
         "every tooth and tongue vertex turns"
     );
     assert!(rigid.iter().all(|i| out.rotation.group[*i].weight == 1.0));
-    for f in [135.0, 500.0, 1080.0] {
+    for f in [135.0, 500.0, f64::from(jaw_end(&h))] {
         // The exact motion is a rigid rotation: pairwise distances kept to 1e-9 (relative).
         let p: Vec<DVec3> = rigid.iter().map(|i| out.rotation.position(*i, f)).collect();
         let p0: Vec<DVec3> = rigid.iter().map(|i| out.rotation.group[*i].world).collect();
@@ -117,7 +122,7 @@ fn teeth_and_tongue_turn_rigidly_with_the_chin() {
         assert!((ang - theta).abs() < 1e-9);
     }
     // The table follows the arcs within the tolerance at every sampled amplitude.
-    for f in (0..=1080).step_by(9) {
+    for f in (0..=jaw_end(&h)).step_by(9) {
         let f = f64::from(f);
         let teeth = world(&h, h.teeth, &out, f);
         let tongue = world(&h, h.tongue, &out, f);
@@ -144,7 +149,7 @@ fn lower_cavity_follows_and_upper_cavity_stays() {
     let h = head(true);
     let out = jaw(&h);
     let m = h.model.scene.mesh(h.cavity);
-    let moved = world(&h, h.cavity, &out, 1080.0);
+    let moved = world(&h, h.cavity, &out, f64::from(jaw_end(&h)));
     let mut lower_moved = 0;
     let mut upper_kept = 0;
     for (p, q) in m.positions.iter().zip(&moved) {
@@ -212,7 +217,10 @@ fn no_triangle_of_the_skin_flips_at_full_opening() {
     let out = jaw(&h);
     let skin = h.model.scene.mesh(h.skin);
     let before = normals(&skin.positions, &skin.triangles);
-    let after = normals(&world(&h, h.skin, &out, 1080.0), &skin.triangles);
+    let after = normals(
+        &world(&h, h.skin, &out, f64::from(jaw_end(&h))),
+        &skin.triangles,
+    );
     let flips = before
         .iter()
         .zip(&after)

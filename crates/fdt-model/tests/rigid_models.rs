@@ -125,7 +125,9 @@ fn reference_head_jaw_opens_with_rigid_teeth_and_tongue() {
     let (skin, chin) = fp_mesh_vertex(&m, FpId::new(2, 1));
     let mns = m.fapu.mns;
     let y = m.frame.y;
-    for f in [200.0, 600.0, 1080.0] {
+    // To the end of the range the table is built for.
+    let end = f64::from(m.fap_table.get(3).unwrap().range[1]);
+    for f in [200.0, 600.0, end] {
         let p = moved(&m, &c.tables, 3, skin, f)[chin];
         let p0 = m.scene.world_positions(skin)[chin];
         let dy = (p - p0).dot(y);
@@ -139,10 +141,10 @@ fn reference_head_jaw_opens_with_rigid_teeth_and_tongue() {
         let o = m.role(&role).unwrap();
         for &mesh in &o.meshes {
             let p0 = m.scene.world_positions(mesh);
-            let p1 = moved(&m, &c.tables, 3, mesh, 1080.0);
+            let p1 = moved(&m, &c.tables, 3, mesh, end);
             assert!(p0.iter().zip(&p1).all(|(a, b)| (*a - *b).length() > 0.0));
             // Distances within the object are kept to the table's tolerance (a rigid turn).
-            let tol = 1080.0 * mns * 0.005 * 2.0 + 1e-4;
+            let tol = end * mns * 0.005 * 2.0 + 1e-4;
             for i in (0..p0.len()).step_by(13) {
                 for j in (0..p0.len()).step_by(17) {
                     let d0 = (p0[i] - p0[j]).length();
