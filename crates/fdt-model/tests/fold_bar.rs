@@ -109,7 +109,7 @@ fn mediapipe_folds_nothing() {
             "models/mediapipe-face/mediapipe-face.obj",
             "models/mediapipe-face/semantics.toml",
         ),
-        (0, 2),
+        (0, 0),
     );
 }
 
@@ -121,7 +121,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (0, 2),
+        (0, 0),
     );
 }
 
@@ -130,7 +130,7 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (0, 4),
+        (0, 0),
     );
 }
 

@@ -93,10 +93,9 @@ fn flips(m: &FaceModel, off: &BTreeMap<String, Vec<[f64; 3]>>) -> usize {
     n
 }
 
-/// Triangles that a viseme or expression at full intensity may still flip on each model, all
-/// visemes and expressions together (the bar is 0; known gap: where the feature points of
-/// several FAPs, which keep their exact displacement, themselves run into each other or into a
-/// fold of the low-level tables, scaling the other vertices cannot help).
+/// Triangles that a viseme or expression at full intensity may flip on each model, all visemes
+/// and expressions together: the bar, 0 (kept as a parameter so that a model with a known gap
+/// can name it).
 fn check(m: &FaceModel, c: &Compiled, model: &str, known_flips: usize) {
     let std = standard();
     let mut total_flips = 0;
@@ -252,7 +251,7 @@ fn reference_head_visemes_and_expressions() {
     let c = compiled(&m);
     let hl = c.tables.tables.iter().filter(|t| t.fap_id <= 2).count();
     assert_eq!(hl, 20, "14 visemes and 6 expressions");
-    check(&m, &c, "reference-head", 2);
+    check(&m, &c, "reference-head", 0);
 }
 
 #[test]
@@ -263,5 +262,5 @@ fn mediapipe_visemes_and_expressions() {
     );
     let c = compiled(&m);
     assert!(c.tables.tables.iter().filter(|t| t.fap_id <= 2).count() >= 18);
-    check(&m, &c, "mediapipe-face", 2);
+    check(&m, &c, "mediapipe-face", 0);
 }
