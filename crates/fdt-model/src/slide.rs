@@ -14,7 +14,10 @@
 //! surface depths would turn a triangle over at some border, the vertices of that triangle blend
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
-//! skin, and leaves it only where the projected blend still turns a triangle. A last check
+//! skin, and leaves it only where the projected blend still turns a triangle. Where the FP's
+//! path has a cliff in depth (the step off the lip line onto the lip's front), a second
+//! fallback follows its depth limited to [`MAX_SLOPE`], kept when it turns no more triangles
+//! and leaves the skin less ([`limited_depths`]). A last check
 //! ([`fold::unfold_paths`]) scales single vertices' paths where a triangle would still turn.
 
 use crate::compile::{FapOutput, NotImplemented};
@@ -504,6 +507,69 @@ fn place_unplaced(
     }
 }
 
+/// The FP path's depth at each border, walked outwards from 0 with each step's depth change
+/// limited to [`MAX_SLOPE`] times its frontal length (`unit` world units per FAP unit).
+pub fn limited_depths(path: &Path, borders: &[i32], unit: f64) -> Vec<f64> {
+    let Some(z0) = borders.iter().position(|&b| b == 0) else {
+        return borders.iter().map(|b| path.z(f64::from(*b))).collect();
+    };
+    let mut z = vec![path.z(0.0); borders.len()];
+    let step = |from: usize, to: usize, z: &mut [f64]| {
+        let (a, b) = (f64::from(borders[from]), f64::from(borders[to]));
+        let want = path.z(b) - path.z(a);
+        let max = MAX_SLOPE * (b - a).abs() * unit;
+        z[to] = z[from] + want.clamp(-max, max);
+    };
+    for k in z0 + 1..borders.len() {
+        step(k - 1, k, &mut z);
+    }
+    for k in (0..z0).rev() {
+        step(k + 1, k, &mut z);
+    }
+    z
+}
+
+/// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
+/// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
+fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -> f64 {
+    let mut worst = 0.0f64;
+    for (r, &v) in ids.iter().enumerate() {
+        let Some(q) = g.face.get(v as usize) else {
+            continue;
+        };
+        for (d, m) in paths[r].iter().zip(fp_move) {
+            if *m <= 0.0 || *d == DVec3::ZERO {
+                continue;
+            }
+            let dist = g.surface().distance_within(*q + *d, *m).unwrap_or(*m);
+            worst = worst.max(dist / m);
+        }
+    }
+    worst
+}
+
+/// How many triangles (openings in `skip` left out) turn over at some border when the
+/// vertices `ids` move by `paths` (one offset per border).
+fn turned_at_borders(
+    n: usize,
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    paths: &[Vec<DVec3>],
+    skip: &std::collections::BTreeSet<u32>,
+) -> usize {
+    let borders = paths.iter().map(Vec::len).max().unwrap_or(0);
+    let mut offsets = vec![vec![DVec3::ZERO; n]; borders];
+    for (r, &v) in ids.iter().enumerate() {
+        for (k, d) in paths[r].iter().enumerate() {
+            if let Some(o) = offsets[k].get_mut(v as usize) {
+                *o = *d;
+            }
+        }
+    }
+    fold::turned_over_by_offsets(positions, triangles, &offsets, &vec![1.0; n], skip)
+}
+
 /// Builds a sliding FAP.
 pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotImplemented> {
     if entry.axis == Axis::Z {
@@ -621,6 +687,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         borders.dedup();
     }
 
+    // The FP's depth for a steadier fallback: its path, but never climbing a facet steeper
+    // than MAX_SLOPE (where the FP steps off the lip line onto the lip's front its depth
+    // jumps within a few units, and a region that follows that jump by weight leaves the skin).
+    let exact_z: Vec<f64> = borders.iter().map(|b| path.z(f64::from(*b))).collect();
+    let steady_z = limited_depths(&path, &borders, unit);
     let frame = ctx.frame;
     let mut table = FapTable {
         fap_id: fap,
@@ -643,6 +714,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let mut fixed = Vec::with_capacity(verts.len());
         let mut surface_paths = Vec::with_capacity(verts.len());
         let mut safe_paths = Vec::with_capacity(verts.len());
+        let mut steady_paths = Vec::with_capacity(verts.len());
         for (v, t) in verts.iter().zip(&tracks) {
             let q = g.face[v.vertex as usize];
             let is_fp = fp.is_some_and(|(x, _)| x == v.vertex);
@@ -664,6 +736,13 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     .map(|b| xy(*b).extend(w * (path.z(f64::from(*b)) - start.z)))
                     .collect::<Vec<DVec3>>(),
             );
+            steady_paths.push(
+                borders
+                    .iter()
+                    .zip(&steady_z)
+                    .map(|(b, z)| xy(*b).extend(w * (z - start.z)))
+                    .collect::<Vec<DVec3>>(),
+            );
             ids.push(v.vertex);
             fixed.push(is_fp);
         }
@@ -676,27 +755,46 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             surf.closest_within(*q + d, d.length() + jump)
                 .map_or(d, |(_, c)| c - *q)
         };
-        let blended = fold::blend_on_surface(
-            &g.face,
-            &g.triangles,
-            &ids,
-            &fixed,
-            &mut surface_paths,
-            &safe_paths,
-            skip,
-            ON_SURFACE_BLEND
-                .contains(&fap)
-                .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3),
-        );
-        unfolded += blended;
-        unfolded += fold::unfold_paths(
-            &g.face,
-            &g.triangles,
-            &ids,
-            &fixed,
-            &mut surface_paths,
-            skip,
-        );
+        let on_surface = ON_SURFACE_BLEND
+            .contains(&fap)
+            .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3);
+        // Blends towards a fallback and unfolds what is left; returns the vertices changed
+        // and how many triangles still turn at some border.
+        let guard = |paths: &mut Vec<Vec<DVec3>>, safe: &[Vec<DVec3>]| -> (usize, usize) {
+            let mut changed = fold::blend_on_surface(
+                &g.face,
+                &g.triangles,
+                &ids,
+                &fixed,
+                paths,
+                safe,
+                skip,
+                on_surface,
+            );
+            changed += fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip);
+            (
+                changed,
+                turned_at_borders(g.face.len(), &g.face, &g.triangles, &ids, paths, skip),
+            )
+        };
+        let mut steady = surface_paths.clone();
+        let (changed, turned) = guard(&mut surface_paths, &safe_paths);
+        unfolded += if steady_z != exact_z {
+            // Where the FP's path has a cliff (the step from the lip line onto the lip's
+            // front), the steady fallback keeps the region on the skin; it is kept when it
+            // turns no more triangles.
+            let (c2, t2) = guard(&mut steady, &steady_paths);
+            let fp_move: Vec<f64> = borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
+            let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
+            if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
+                surface_paths = steady;
+                c2
+            } else {
+                changed
+            }
+        } else {
+            changed
+        };
         let paths: Vec<Vec<DVec3>> = surface_paths
             .iter()
             .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())

@@ -79,16 +79,18 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`) and leave it only
 /// where that still turns a triangle; the inner brows and the lips still blend off it. The
 /// inner brows' regions reach down the side of the nose since their fold-free range end
-/// (0.3601, was 0.3600).
+/// (0.3601, was 0.3600). Where the FP's own path steps off the lip line onto the lip's front
+/// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
+/// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63, 51 0.95, 55/56 1.0.
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
-    (4, 1.0),
+    (4, 0.81),
     (5, 0.47),
     (6, 0.93),
     (7, 0.93),
     (8, 1.0),
     (9, 1.0),
-    (10, 0.63),
-    (11, 0.63),
+    (10, 0.59),
+    (11, 0.59),
     (12, 1.0),
     (13, 1.0),
     (31, 0.361),
@@ -97,12 +99,12 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (34, 0.17),
     (35, 0.22),
     (36, 0.22),
-    (51, 0.95),
+    (51, 0.73),
     (52, 1.0),
     (53, 0.99),
     (54, 0.99),
-    (55, 1.0),
-    (56, 1.0),
+    (55, 0.91),
+    (56, 0.91),
     (57, 0.67),
     (58, 0.67),
     (59, 1.0),
