@@ -136,8 +136,10 @@ fn small_head_folds_nothing() {
 
 /// Frame 24 of the Xface `joy` stream (tests/fap/xface/joy.fap), its low-level FAP values:
 /// the jaw open, both lips stretched and parted by inner and outer lip FAPs together. Known
-/// gap (the bar is 0): where the inner and outer lip FAPs of the same point add their
-/// compressions near the mouth corners, a few triangles still fold.
+/// gap (the bar is 0): the stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one
+/// value, and each of their tables moves the whole lip, so the lower lip's middle moves by
+/// about three times that value on top of the jaw; near the mouth corners a few triangles
+/// fold (reference head 5 since the jaw's weights carry the lip more evenly, was 4).
 #[test]
 fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
     let vals: &[(u8, f64)] = &[
