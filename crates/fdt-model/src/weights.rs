@@ -134,10 +134,19 @@ impl<'p> WeightField<'p> {
             poly,
             fp: fp_face.truncate(),
             unit: ctx.unit(entry),
-            seam: seam.map(|(c, s)| {
-                let (lo, hi) = c.x_span();
-                (lo, hi, *s)
-            }),
+            // A seam that the FAP does not reach still bounds the region, but not the falloff.
+            seam: seam
+                .filter(|_| {
+                    entry
+                        .region
+                        .as_ref()
+                        .and_then(|r| r.seam.as_ref())
+                        .is_none_or(|s| s.reach)
+                })
+                .map(|(c, s)| {
+                    let (lo, hi) = c.x_span();
+                    (lo, hi, *s)
+                }),
             brow,
         }
     }

@@ -137,9 +137,9 @@ fn small_head_folds_nothing() {
 /// Frame 24 of the Xface `joy` stream (tests/fap/xface/joy.fap), its low-level FAP values:
 /// the jaw open, both lips stretched and parted by inner and outer lip FAPs together. Known
 /// gap (the bar is 0): the stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one
-/// value, and each of their tables moves the whole lip, so the lower lip's middle moves by
-/// about three times that value on top of the jaw; near the mouth corners a few triangles
-/// fold (reference head 5 since the jaw's weights carry the lip more evenly, was 4).
+/// value, and the inner ones' tables move the whole lip (the outer ones fall off towards the
+/// inner contour), so the lip's middle still moves by about twice that value on top of the
+/// jaw; near the mouth corners a few triangles fold (reference head 2, was 4).
 #[test]
 fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
     let vals: &[(u8, f64)] = &[
@@ -176,7 +176,7 @@ fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
         (
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
-            5,
+            2,
         ),
         (
             "tests/heads/small-head.wrl",

@@ -81,7 +81,9 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// inner brows' regions reach down the side of the nose since their fold-free range end
 /// (0.3601, was 0.3600). Where the FP's own path steps off the lip line onto the lip's front
 /// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
-/// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63, 51 0.95, 55/56 1.0.
+/// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63. The outer lip FAPs'
+/// weights fall towards the inner contour (`reach = false` on their seams): 51 was 0.95,
+/// 52 1.0, 55/56 1.0, 57/58 0.67.
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 0.81),
     (5, 0.47),
@@ -99,14 +101,14 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (34, 0.17),
     (35, 0.22),
     (36, 0.22),
-    (51, 0.73),
-    (52, 1.0),
+    (51, 0.56),
+    (52, 0.26),
     (53, 0.99),
     (54, 0.99),
-    (55, 0.91),
-    (56, 0.91),
-    (57, 0.67),
-    (58, 0.67),
+    (55, 0.78),
+    (56, 0.78),
+    (57, 0.70),
+    (58, 0.70),
     (59, 1.0),
     (60, 1.0),
 ];

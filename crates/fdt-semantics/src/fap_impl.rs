@@ -256,6 +256,21 @@ pub struct Seam {
     pub contour: Vec<FpId>,
     /// The side kept.
     pub side: Side,
+    /// Whether the weights reach the seam fully (towards it the falloff term is 1, so a lip or
+    /// lid moves up to its opening). False for a FAP whose FP is not on the opening, such as
+    /// the outer lip contour: the opening's own FAPs move the inner contour, and this FAP's
+    /// weight falls towards it like towards any bound, so the two contours' FAPs given
+    /// together do not move the lip twice.
+    #[serde(default = "yes", skip_serializing_if = "is_true")]
+    pub reach: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// Where a rotation axis or a transform pivot comes from.
@@ -625,5 +640,32 @@ mod tests {
             let back: FapImpl = v.try_into().unwrap();
             assert_eq!(&back, e, "FAP {n}");
         }
+    }
+
+    #[test]
+    fn seams_reach_their_opening_unless_told_not_to() {
+        let t = FapImplTable::standard();
+        let seam = |n: u8| t.get(n).unwrap().region.clone().unwrap().seam.unwrap();
+        // The inner lip and the jaw move up to the opening; the outer lip falls towards it.
+        assert!(seam(5).reach && seam(3).reach);
+        for n in [51, 52, 55, 56, 57, 58] {
+            assert!(!seam(n).reach, "FAP {n}");
+        }
+        let mut t = FapImplTable::standard();
+        let v: toml::Value = toml::from_str(
+            "region = { bounds = [\"2.2\", \"2.4\", \"8.3\", \"2.10\", \"8.4\", \"2.5\"], seam = { contour = [\"2.5\", \"2.3\", \"2.4\"], side = \"below\", reach = false } }",
+        )
+        .unwrap();
+        apply_override(&mut t, 5, &v).unwrap();
+        assert!(
+            !t.get(5)
+                .unwrap()
+                .region
+                .clone()
+                .unwrap()
+                .seam
+                .unwrap()
+                .reach
+        );
     }
 }
