@@ -858,8 +858,9 @@ pub const RIDGE_ROUNDS: usize = 8;
 /// Lowers every `free` group weight that stands above the mean of its neighbours (by the
 /// edges of `triangles`, group indices) to that mean, `rounds` times (Jacobi). A weight field
 /// that the fold guard left smooth does not change much; a ridge one vertex wide (a vertex far
-/// above its neighbours) comes down to them. Weights only decrease, so each triangle's
-/// compression `−D·∇w` can only shrink where the field flattens.
+/// above its neighbours) comes down to them. Weights only decrease; lowering one can still
+/// steepen the field towards a lower neighbour, so the caller applies the fold limit again and
+/// keeps the result only where it folds no more.
 pub fn flatten_ridges(rot: &mut Rotation, triangles: &[[usize; 3]], free: &[bool], rounds: usize) {
     let n = rot.group.len();
     let mut nb: Vec<Vec<usize>> = vec![Vec::new(); n];
