@@ -411,21 +411,32 @@ pub const MAX_SCALE: f64 = 2.0;
 
 /// How far a triangle of a group moved by per-vertex offsets `β_v u_v` keeps its neutral
 /// orientation `n0` (with `nn = |n0|²`): `n0·n′ / nn` (1 when it does not change, ≤ 0 when it
-/// is turned over), and its derivatives by the three factors.
-fn orientation(p: [DVec3; 3], n0: DVec3, nn: f64, u: [DVec3; 3], b: [f64; 3]) -> (f64, [f64; 3]) {
+/// is turned over).
+fn orientation(p: [DVec3; 3], n0: DVec3, nn: f64, u: [DVec3; 3], b: [f64; 3]) -> f64 {
     if nn.is_nan() || nn <= 0.0 {
-        return (1.0, [0.0; 3]);
+        return 1.0;
     }
     // Written out: this runs for every triangle, sample and round.
     let q0 = p[0] + u[0] * b[0];
     let q1 = p[1] + u[1] * b[1];
     let q2 = p[2] + u[2] * b[2];
-    let n1 = (q1 - q0).cross(q2 - q0);
-    // d n′ / d β_k = u_k × (q_{k+1} − q_{k+2}).
-    let s0 = n0.dot(u[0].cross(q1 - q2)) / nn;
-    let s1 = n0.dot(u[1].cross(q2 - q0)) / nn;
-    let s2 = n0.dot(u[2].cross(q0 - q1)) / nn;
-    (n0.dot(n1) / nn, [s0, s1, s2])
+    n0.dot((q1 - q0).cross(q2 - q0)) / nn
+}
+
+/// The derivatives of [`orientation`] by the three factors (only needed where the bound is
+/// broken): `d n′ / d β_k = u_k × (q_{k+1} − q_{k+2})`.
+fn orientation_slopes(p: [DVec3; 3], n0: DVec3, nn: f64, u: [DVec3; 3], b: [f64; 3]) -> [f64; 3] {
+    if nn.is_nan() || nn <= 0.0 {
+        return [0.0; 3];
+    }
+    let q0 = p[0] + u[0] * b[0];
+    let q1 = p[1] + u[1] * b[1];
+    let q2 = p[2] + u[2] * b[2];
+    [
+        n0.dot(u[0].cross(q1 - q2)) / nn,
+        n0.dot(u[1].cross(q2 - q0)) / nn,
+        n0.dot(u[2].cross(q0 - q1)) / nn,
+    ]
 }
 
 /// The part of a mesh that per-vertex offsets move: its triangles that have a moving corner
@@ -523,7 +534,7 @@ impl ScaleProblem {
                 let b = t.map(|v| scale[v]);
                 (0..self.samples).any(|k| {
                     let u = self.offsets(t, k);
-                    u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, b).0 <= 0.0
+                    u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, b) <= 0.0
                 })
             })
             .count()
@@ -544,10 +555,12 @@ impl ScaleProblem {
                 let bt = t.map(|v| b[v]);
                 let mut verdict = Verdict::default();
                 for k in 0..self.samples {
-                    let (g, s) = orientation(p, n0, nn, self.offsets(t, k), bt);
+                    let u = self.offsets(t, k);
+                    let g = orientation(p, n0, nn, u, bt);
                     if g >= min_orientation {
                         continue;
                     }
+                    let s = orientation_slopes(p, n0, nn, u, bt);
                     verdict.violated = true;
                     verdict.flipped |= g <= 0.0;
                     verdict.excess = verdict.excess.max(min_orientation - g);

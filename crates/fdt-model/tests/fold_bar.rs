@@ -109,7 +109,7 @@ fn mediapipe_folds_nothing() {
             "models/mediapipe-face/mediapipe-face.obj",
             "models/mediapipe-face/semantics.toml",
         ),
-        (0, 2),
+        (0, 0),
     );
 }
 
@@ -121,7 +121,7 @@ fn reference_head_folds_nothing() {
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
         ),
-        (0, 2),
+        (0, 0),
     );
 }
 
@@ -130,14 +130,16 @@ fn small_head_folds_nothing() {
     check(
         "small-head",
         &load("tests/heads/small-head.wrl", "tests/heads/small-head.toml"),
-        (0, 7),
+        (0, 0),
     );
 }
 
 /// Frame 24 of the Xface `joy` stream (tests/fap/xface/joy.fap), its low-level FAP values:
 /// the jaw open, both lips stretched and parted by inner and outer lip FAPs together. Known
-/// gap (the bar is 0): where the inner and outer lip FAPs of the same point add their
-/// compressions near the mouth corners, a few triangles still fold.
+/// gap (the bar is 0): the stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one
+/// value, and the inner ones' tables move the whole lip (the outer ones fall off towards the
+/// inner contour), so the lip's middle still moves by about twice that value on top of the
+/// jaw; near the mouth corners a few triangles fold (reference head 2, was 4).
 #[test]
 fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
     let vals: &[(u8, f64)] = &[
@@ -174,7 +176,7 @@ fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
         (
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
-            4,
+            2,
         ),
         (
             "tests/heads/small-head.wrl",
