@@ -39,7 +39,7 @@ pub mod depfile;
 pub mod manifest;
 pub mod messages;
 
-pub use atomic::write_atomic;
+pub use atomic::{write_atomic, write_atomic_with};
 pub use fdt_formats::Format;
 pub use fdt_model::{CompileOptions, Compiled};
 pub use fdt_semantics::FaceModel;
@@ -185,6 +185,75 @@ pub fn output_model<'a>(
     out
 }
 
+/// The vertex count of every mesh the tables move, for a `.fdt`'s `NVTX` section.
+fn fdt_vertex_counts(model: &FaceModel, compiled: &Compiled) -> Vec<(String, u32)> {
+    model
+        .scene
+        .meshes
+        .iter()
+        .enumerate()
+        .map(|(i, m)| {
+            (
+                model.scene.mesh_label(fdt_scene::MeshId(i as u32)),
+                m.positions.len() as u32,
+            )
+        })
+        .filter(|(name, _)| {
+            compiled
+                .tables
+                .tables
+                .iter()
+                .any(|t| t.meshes.iter().any(|m| &m.target == name))
+        })
+        .collect()
+}
+
+fn fdt_meta<'a>(
+    model: &'a FaceModel,
+    counts: &'a [(&'a str, u32)],
+    input_hash: [u8; 32],
+) -> fdt_table::FdtMeta<'a> {
+    fdt_table::FdtMeta {
+        input_hash,
+        tool_version: TOOL_VERSION,
+        model_name: &model.name,
+        vertex_counts: counts,
+    }
+}
+
+/// Writes a compiled model in `format` to `path` atomically ([`write_atomic`]) and returns
+/// the size written. A `.fdt` is serialised straight into the file
+/// ([`fdt_table::write_fdt_to`]), never held in memory whole: on a dense scan its bytes are as
+/// large as the tables themselves.
+pub fn write_output(
+    model: &FaceModel,
+    compiled: &Compiled,
+    format: Format,
+    path: &Path,
+    input_hash: [u8; 32],
+) -> Result<u64, Failure> {
+    let io =
+        |m: &dyn std::fmt::Display| Failure::Io(format!("cannot write {}: {m}", path.display()));
+    if format != Format::Fdt {
+        let bytes = render_output_with_hash(model, compiled, format, input_hash)?;
+        write_atomic(path, &bytes).map_err(|e| io(&e))?;
+        return Ok(bytes.len() as u64);
+    }
+    let counts = fdt_vertex_counts(model, compiled);
+    let counts_ref: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+    let meta = fdt_meta(model, &counts_ref, input_hash);
+    let mut size = 0;
+    atomic::write_atomic_with(path, |f| {
+        size = fdt_table::write_fdt_to(&compiled.tables, &meta, f)?;
+        Ok(())
+    })
+    .map_err(|e| match e {
+        fdt_table::FdtError::Io(m) => io(&m),
+        e => Failure::Output(e.to_string()),
+    })?;
+    Ok(size)
+}
+
 /// Serialises a compiled model in `format` (a `.fdt` gets an all-zero `input_hash`).
 pub fn render_output(
     model: &FaceModel,
@@ -207,33 +276,10 @@ pub fn render_output_with_hash(
     let err = |e: &dyn std::fmt::Display| Failure::Output(e.to_string());
     match format {
         Format::Fdt => {
-            let counts: Vec<(String, u32)> = model
-                .scene
-                .meshes
-                .iter()
-                .enumerate()
-                .map(|(i, m)| {
-                    (
-                        model.scene.mesh_label(fdt_scene::MeshId(i as u32)),
-                        m.positions.len() as u32,
-                    )
-                })
-                .filter(|(name, _)| {
-                    compiled
-                        .tables
-                        .tables
-                        .iter()
-                        .any(|t| t.meshes.iter().any(|m| &m.target == name))
-                })
-                .collect();
+            let counts = fdt_vertex_counts(model, compiled);
             let counts_ref: Vec<(&str, u32)> =
                 counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-            let meta = fdt_table::FdtMeta {
-                input_hash,
-                tool_version: TOOL_VERSION,
-                model_name: &model.name,
-                vertex_counts: &counts_ref,
-            };
+            let meta = fdt_meta(model, &counts_ref, input_hash);
             fdt_table::write_fdt(&compiled.tables, &meta).map_err(|e| err(&e))
         }
         Format::Wrl => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Wrl)

@@ -202,19 +202,26 @@ fn build(a: &BuildArgs) -> i32 {
     let spin = progress::spinner(a.quiet, &format!("modelling {}", model.name));
     let compiled = fdt_build::compile(&model, &opts);
     spin.finish_and_clear();
-    let bytes = match fdt_build::render_output(&model, &compiled, format) {
-        Ok(b) => b,
-        Err(f) => return report_failure(&session, &f, a.quiet),
-    };
-    print_diagnostics(&session, a.quiet);
-    if to_stdout {
+    let size = if to_stdout {
+        let bytes = match fdt_build::render_output(&model, &compiled, format) {
+            Ok(b) => b,
+            Err(f) => return report_failure(&session, &f, a.quiet),
+        };
+        print_diagnostics(&session, a.quiet);
         let mut out = std::io::stdout().lock();
         if let Err(e) = out.write_all(&bytes).and_then(|()| out.flush()) {
             return usage_error(&format!("cannot write to standard output: {e}"));
         }
-    } else if let Err(e) = fdt_build::write_atomic(output, &bytes) {
-        return usage_error(&format!("cannot write {}: {e}", output.display()));
-    }
+        bytes.len() as u64
+    } else {
+        match fdt_build::write_output(&model, &compiled, format, output, [0; 32]) {
+            Ok(n) => {
+                print_diagnostics(&session, a.quiet);
+                n
+            }
+            Err(f) => return report_failure(&session, &f, a.quiet),
+        }
+    };
     if let Some(dep) = &a.depfile
         && let Err(e) =
             fdt_build::depfile::write(dep, std::slice::from_ref(output), &session.inputs)
@@ -236,7 +243,7 @@ fn build(a: &BuildArgs) -> i32 {
         eprintln!(
             "wrote {} ({} bytes, {}): {} tables, {implemented} of {} FAPs implemented",
             output.display(),
-            bytes.len(),
+            size,
             format.name(),
             compiled.tables.tables.len(),
             compiled.coverage.len(),

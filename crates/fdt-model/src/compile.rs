@@ -232,16 +232,25 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
         }
     }
 
-    let mut tables: Vec<(FapTable, FapProvenance)> = low
-        .iter()
-        .map(|o| (o.table.clone(), o.provenance.clone()))
-        .collect();
-    if opts.high_level {
-        let low_tables = FaceDefTables {
-            tables: low.iter().map(|o| o.table.clone()).collect(),
-        };
-        high_level(&ctx, &low_tables, &mut out, &mut tables);
+    // The tables are moved, never copied: on a dense scan each copy is gigabytes.
+    let mut low_tables = FaceDefTables {
+        tables: Vec::with_capacity(low.len()),
+    };
+    let mut low_provenance = Vec::with_capacity(low.len());
+    for o in low {
+        low_tables.tables.push(o.table);
+        low_provenance.push(o.provenance);
     }
+    let mut high: Vec<(FapTable, FapProvenance)> = Vec::new();
+    if opts.high_level {
+        high_level(&ctx, &low_tables, &mut out, &mut high);
+    }
+    let mut tables: Vec<(FapTable, FapProvenance)> = low_tables
+        .tables
+        .into_iter()
+        .zip(low_provenance)
+        .chain(high)
+        .collect();
     tables.sort_by_key(|(t, _)| (t.fap_id, t.high_level_select));
     for (t, p) in tables {
         out.tables.tables.push(t);
@@ -267,8 +276,15 @@ fn high_level(
             fap: Some(fap_id),
             message: m,
         }));
+        let mut made: Vec<Option<FapTable>> = hl.tables.into_iter().map(Some).collect();
         for def in defs.iter().filter(|d| d.number != 0) {
-            let table = hl.tables.iter().find(|t| t.high_level_select == def.number);
+            let table = made
+                .iter_mut()
+                .find(|t| {
+                    t.as_ref()
+                        .is_some_and(|t| t.high_level_select == def.number)
+                })
+                .and_then(Option::take);
             out.coverage.push(FapCoverage {
                 fap: fap_id,
                 high_level_select: def.number,
@@ -300,7 +316,7 @@ fn high_level(
                     }
                 }
                 prov.sort();
-                tables.push((t.clone(), prov));
+                tables.push((t, prov));
             }
         }
     }

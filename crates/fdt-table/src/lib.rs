@@ -93,6 +93,7 @@ pub use evaluator::Evaluator;
 pub use faps::{ExpressionBlend, FAP_COUNT, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 pub use format::{
     FdtError, FdtFile, FdtHeader, FdtMeta, SectionInfo, read_fdt, read_fdt_header, write_fdt,
+    write_fdt_to,
 };
 pub use ir::*;
 pub use transform::{TransformState, apply_transform, compose_rotations};

@@ -6,7 +6,7 @@ mod common;
 use common::{sample_bytes, sample_meta, sample_tables};
 use fdt_table::{
     FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, FdtMeta, TransformField, read_fdt,
-    read_fdt_header, write_fdt,
+    read_fdt_header, write_fdt, write_fdt_to,
 };
 use fdt_testkit::fdt_layout::{assemble, split};
 use proptest::prelude::*;
@@ -139,6 +139,16 @@ proptest! {
         // The independent layout code of the tests reproduces the writer's bytes.
         let (minor, h, secs) = split(&bytes);
         prop_assert_eq!(&assemble(minor, &h, &secs), &bytes);
+        // The streaming writer gives the same bytes after whatever the stream already holds,
+        // and leaves the stream at their end.
+        let mut stream = std::io::Cursor::new(name.as_bytes().to_vec());
+        stream.set_position(name.len() as u64);
+        let size = write_fdt_to(&tables, &meta, &mut stream).unwrap();
+        prop_assert_eq!(size, bytes.len() as u64);
+        prop_assert_eq!(stream.position(), (name.len() + bytes.len()) as u64);
+        let streamed = stream.into_inner();
+        prop_assert_eq!(&streamed[..name.len()], name.as_bytes());
+        prop_assert_eq!(&streamed[name.len()..], &bytes[..]);
     }
 }
 

@@ -62,6 +62,15 @@ pub enum FdtError {
     /// The writer's input is not representable (too many items, bad meta).
     #[error("cannot write .fdt: {0}")]
     Unwritable(String),
+    /// The stream [`crate::write_fdt_to`] writes into failed.
+    #[error("cannot write .fdt: {0}")]
+    Io(String),
+}
+
+impl From<std::io::Error> for FdtError {
+    fn from(e: std::io::Error) -> FdtError {
+        FdtError::Io(e.to_string())
+    }
 }
 
 /// Bytes as `89 46 44 …`.

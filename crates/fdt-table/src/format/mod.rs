@@ -28,7 +28,7 @@ mod write;
 
 pub use error::FdtError;
 pub use read::{read_fdt, read_fdt_header};
-pub use write::write_fdt;
+pub use write::{write_fdt, write_fdt_to};
 
 use crate::ir::FaceDefTables;
 

@@ -1,6 +1,7 @@
 //! The `.fdt` writer.
 
 use std::collections::BTreeMap;
+use std::io::{Seek, SeekFrom, Write};
 
 use super::{
     ALIGN, FLAG_REQUIRED, FdtError, FdtMeta, HEADER_SIZE, MAGIC, SECTION_ENTRY_SIZE, VERSION_MAJOR,
@@ -19,10 +20,25 @@ pub(super) const NVTX_RECORD: usize = 8;
 /// The tables are validated first ([`FaceDefTables::validate`]); so are the vertex counts of
 /// `meta`. The output depends only on the arguments: writing twice gives the same bytes.
 pub fn write_fdt(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<Vec<u8>, FdtError> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    write_fdt_to(tables, meta, &mut out)?;
+    Ok(out.into_inner())
+}
+
+/// [`write_fdt`] into a writer, section by section, so that the file is never held in memory
+/// whole (a dense face's tables run to gigabytes): the same bytes [`write_fdt`] returns. The
+/// writer is left at the end of the file, whose size is returned. It seeks back once, to put the
+/// header and the section table (which carry the sections' checksums) at the start; nothing is
+/// written when the tables are invalid.
+pub fn write_fdt_to<W: Write + Seek>(
+    tables: &FaceDefTables,
+    meta: &FdtMeta<'_>,
+    w: &mut W,
+) -> Result<u64, FdtError> {
     tables.validate()?;
     check_vertex_counts(tables, meta)?;
 
-    // Pass 1: names and sizes, so that pass 2 writes every byte once, in place.
+    // Pass 1: names and sizes, so that pass 2 writes every byte once, in order.
     let mut strings = Strings::default();
     let model = strings.id(meta.model_name)?;
     let tool = strings.id(meta.tool_version)?;
@@ -82,14 +98,27 @@ pub fn write_fdt(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<Vec<u8>, 
         ranges.push(at..at + len);
         at = align(at + len);
     }
-    let mut out = vec![0u8; at];
+    let file_size = at;
 
-    // Pass 2: the sections.
-    let r = |i: usize| ranges[i].clone();
-    Put::new(&mut out[r(0)]).bytes(&strs);
-    Put::new(&mut out[r(1)]).u32(model).u32(tool);
+    // Pass 2: the sections, in file order, each through a checksumming sink.
+    let io = FdtError::from;
+    let start = w.stream_position().map_err(io)?;
+    let mut nvtx_bytes = Vec::new();
+    let mut sink = Sink::new(w);
+    let mut crcs = Vec::with_capacity(layout.len());
+    let mut section = |sink: &mut Sink<'_, W>, i: usize, bytes: &[u8]| {
+        sink.begin(ranges[i].start)?;
+        sink.put(bytes)?;
+        crcs.push(sink.finish());
+        Ok::<(), std::io::Error>(())
+    };
+    section(&mut sink, 0, &strs).map_err(io)?;
+    let mut meta_bytes = [0u8; 8];
+    Put::new(&mut meta_bytes).u32(model).u32(tool);
+    section(&mut sink, 1, &meta_bytes).map_err(io)?;
     {
-        let mut tabl = Put::new(&mut out[r(2)]);
+        let mut buf = vec![0u8; layout[2].2];
+        let mut tabl = Put::new(&mut buf);
         tabl.u32(tables.tables.len() as u32).u32(TABL_RECORD as u32);
         let (mut mesh_i, mut xfrm_i) = (0u32, 0u32);
         for t in &tables.tables {
@@ -102,9 +131,11 @@ pub fn write_fdt(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<Vec<u8>, 
             mesh_i += t.meshes.len() as u32;
             xfrm_i += t.transforms.len() as u32;
         }
+        section(&mut sink, 2, &buf).map_err(io)?;
     }
     {
-        let mut mesh = Put::new(&mut out[r(3)]);
+        let mut buf = vec![0u8; layout[3].2];
+        let mut mesh = Put::new(&mut buf);
         mesh.u32(n_meshes as u32).u32(MESH_RECORD as u32);
         let (mut b, mut x, mut d) = (0u32, 0u32, 0u32);
         for m in tables.tables.iter().flat_map(|t| &t.meshes) {
@@ -123,9 +154,11 @@ pub fn write_fdt(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<Vec<u8>, 
                 .u32(0);
             (b, x, d) = (b + nb, x + nx, d + nd);
         }
+        section(&mut sink, 3, &buf).map_err(io)?;
     }
     {
-        let mut xfrm = Put::new(&mut out[r(4)]);
+        let mut buf = vec![0u8; layout[4].2];
+        let mut xfrm = Put::new(&mut buf);
         xfrm.u32(n_xfrms as u32).u32(XFRM_RECORD as u32);
         for x in tables.tables.iter().flat_map(|t| &t.transforms) {
             xfrm.u32(strings.get(&x.target)).u32(match x.field {
@@ -137,63 +170,153 @@ pub fn write_fdt(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<Vec<u8>, 
                 xfrm.u32(c.to_bits());
             }
         }
-    }
-    // The arrays, mesh by mesh (plain slices keep these loops simple stores).
-    let (mut b, mut x, mut d) = (r(5).start, r(6).start, r(7).start);
-    for m in tables.tables.iter().flat_map(|t| &t.meshes) {
-        let dst = &mut out[b..b + 4 * m.borders.len()];
-        for (slot, v) in dst.chunks_exact_mut(4).zip(&m.borders) {
-            slot.copy_from_slice(&v.to_le_bytes());
-        }
-        let dst = &mut out[x..x + 4 * m.indices.len()];
-        for (slot, v) in dst.chunks_exact_mut(4).zip(&m.indices) {
-            slot.copy_from_slice(&v.to_le_bytes());
-        }
-        let dst = &mut out[d..d + 12 * m.displacements.len()];
-        for (slot, v) in dst.chunks_exact_mut(12).zip(&m.displacements) {
-            slot[0..4].copy_from_slice(&v[0].to_le_bytes());
-            slot[4..8].copy_from_slice(&v[1].to_le_bytes());
-            slot[8..12].copy_from_slice(&v[2].to_le_bytes());
-        }
-        b += 4 * m.borders.len();
-        x += 4 * m.indices.len();
-        d += 12 * m.displacements.len();
+        section(&mut sink, 4, &buf).map_err(io)?;
     }
     if !meta.vertex_counts.is_empty() {
-        let mut nvtx = Put::new(&mut out[r(8)]);
+        // Built now, written after the arrays (the section order of the layout).
+        let mut buf = vec![0u8; layout[8].2];
+        let mut nvtx = Put::new(&mut buf);
         nvtx.u32(meta.vertex_counts.len() as u32)
             .u32(NVTX_RECORD as u32);
         for (name, count) in meta.vertex_counts {
             nvtx.u32(strings.get(name)).u32(*count);
         }
+        nvtx_bytes = buf;
     }
+    // The arrays, mesh by mesh, through the sink's buffer.
+    let meshes = || tables.tables.iter().flat_map(|t| &t.meshes);
+    sink.begin(ranges[5].start).map_err(io)?;
+    for m in meshes() {
+        for v in &m.borders {
+            sink.put(&v.to_le_bytes()).map_err(io)?;
+        }
+    }
+    crcs.push(sink.finish());
+    sink.begin(ranges[6].start).map_err(io)?;
+    for m in meshes() {
+        for v in &m.indices {
+            sink.put(&v.to_le_bytes()).map_err(io)?;
+        }
+    }
+    crcs.push(sink.finish());
+    sink.begin(ranges[7].start).map_err(io)?;
+    for m in meshes() {
+        for v in &m.displacements {
+            let mut slot = [0u8; 12];
+            slot[0..4].copy_from_slice(&v[0].to_le_bytes());
+            slot[4..8].copy_from_slice(&v[1].to_le_bytes());
+            slot[8..12].copy_from_slice(&v[2].to_le_bytes());
+            sink.put(&slot).map_err(io)?;
+        }
+    }
+    crcs.push(sink.finish());
+    if !meta.vertex_counts.is_empty() {
+        sink.begin(ranges[8].start).map_err(io)?;
+        sink.put(&nvtx_bytes).map_err(io)?;
+        crcs.push(sink.finish());
+    }
+    sink.end(file_size).map_err(io)?;
 
     // The section table, then the header that covers it.
-    for (i, (&(k, flags, len), r)) in layout.iter().zip(&ranges).enumerate() {
-        let crc = crc32fast::hash(&out[r.clone()]);
+    let mut head = vec![0u8; table_end];
+    for (i, ((&(k, flags, len), r), crc)) in layout.iter().zip(&ranges).zip(&crcs).enumerate() {
         let e = HEADER_SIZE + i * SECTION_ENTRY_SIZE;
-        Put::new(&mut out[e..e + SECTION_ENTRY_SIZE])
+        Put::new(&mut head[e..e + SECTION_ENTRY_SIZE])
             .bytes(&k)
             .u32(flags)
             .u64(r.start as u64)
             .u64(len as u64)
-            .u32(crc)
+            .u32(*crc)
             .u32(0);
     }
-    let table_crc = crc32fast::hash(&out[HEADER_SIZE..table_end]);
-    let file_size = out.len() as u64;
-    let mut h = Put::new(&mut out[..HEADER_SIZE]);
+    let table_crc = crc32fast::hash(&head[HEADER_SIZE..table_end]);
+    let mut h = Put::new(&mut head[..HEADER_SIZE]);
     h.bytes(&MAGIC)
         .u16(VERSION_MAJOR)
         .u16(VERSION_MINOR)
         .u32(HEADER_SIZE as u32)
-        .u64(file_size)
+        .u64(file_size as u64)
         .u32(layout.len() as u32)
         .u32(table_crc)
         .bytes(&meta.input_hash);
-    let header_crc = crc32fast::hash(&out[..HEADER_SIZE - 4]);
-    out[HEADER_SIZE - 4..HEADER_SIZE].copy_from_slice(&header_crc.to_le_bytes());
-    Ok(out)
+    let header_crc = crc32fast::hash(&head[..HEADER_SIZE - 4]);
+    head[HEADER_SIZE - 4..HEADER_SIZE].copy_from_slice(&header_crc.to_le_bytes());
+    w.seek(SeekFrom::Start(start)).map_err(io)?;
+    w.write_all(&head).map_err(io)?;
+    w.seek(SeekFrom::Start(start + file_size as u64))
+        .map_err(io)?;
+    Ok(file_size as u64)
+}
+
+/// Bytes on their way to the writer: buffered, counted, and checksummed per section (the
+/// checksum runs over whole buffers, not value by value).
+struct Sink<'a, W: Write> {
+    w: &'a mut W,
+    buf: Vec<u8>,
+    written: usize,
+    crc: crc32fast::Hasher,
+    /// Where in `buf` the open section's bytes not yet checksummed begin.
+    mark: Option<usize>,
+}
+
+impl<'a, W: Write> Sink<'a, W> {
+    const CAPACITY: usize = 1 << 16;
+
+    fn new(w: &'a mut W) -> Self {
+        Sink {
+            w,
+            buf: Vec::with_capacity(Self::CAPACITY),
+            written: 0,
+            crc: crc32fast::Hasher::new(),
+            mark: None,
+        }
+    }
+
+    /// Pads with zeros up to file offset `at`, then opens a section there.
+    fn begin(&mut self, at: usize) -> std::io::Result<()> {
+        while self.written < at {
+            let n = (at - self.written).min(Self::CAPACITY);
+            self.put(&[0u8; 256][..n.min(256)])?;
+        }
+        self.crc = crc32fast::Hasher::new();
+        self.mark = Some(self.buf.len());
+        Ok(())
+    }
+
+    fn put(&mut self, b: &[u8]) -> std::io::Result<()> {
+        if self.buf.len() + b.len() > Self::CAPACITY {
+            self.drain()?;
+        }
+        self.buf.extend_from_slice(b);
+        self.written += b.len();
+        Ok(())
+    }
+
+    /// Closes the open section: its checksum.
+    fn finish(&mut self) -> u32 {
+        if let Some(m) = self.mark.take() {
+            self.crc.update(&self.buf[m..]);
+        }
+        std::mem::take(&mut self.crc).finalize()
+    }
+
+    fn drain(&mut self) -> std::io::Result<()> {
+        if let Some(m) = self.mark.as_mut() {
+            self.crc.update(&self.buf[*m..]);
+            *m = 0;
+        }
+        self.w.write_all(&self.buf)?;
+        self.buf.clear();
+        Ok(())
+    }
+
+    /// Pads with zeros up to file offset `at` and writes everything out.
+    fn end(&mut self, at: usize) -> std::io::Result<()> {
+        self.begin(at)?;
+        self.mark = None;
+        self.drain()?;
+        self.w.flush()
+    }
 }
 
 /// Writes little-endian values into a slice sized beforehand (pass 1 computed every size).
