@@ -145,15 +145,67 @@ fn xface_streams_play_on_the_reference_head_without_nan() {
     }
 }
 
-// The zero-flip bar of the play issue. Known defect (the modelers issue is open): no FAP folds a
-// triangle on its own in any frame (the fold guards), and visemes and expressions are checked
-// as combinations, but a stream's frame is any sum of low-level FAPs: where the inner and outer
-// lip FAPs of the same point add their compressions near the mouth corners some frames still
-// fold a few skin triangles (`joy` frame 24: 4 on the reference head, was 11; 1 on the small
-// head; fdt-model's fold_bar test pins those counts). Run with
-// `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs that do it.
+/// Triangles of every mesh turned over in each frame of stream `name` on `m`.
+fn flips_per_frame(m: &Model, name: &str) -> Vec<usize> {
+    let ev = Evaluator::new(&m.tables);
+    let (_, frames) = stream(name);
+    let neutral = fdt_render::pose::world_positions(&m.scene);
+    let tris: Vec<_> = (0..m.scene.meshes.len())
+        .map(|i| fdt_render::pose::mesh_triangles(&m.scene, MeshId(i as u32)))
+        .collect();
+    frames
+        .iter()
+        .map(|faps| {
+            let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(
+                &m.scene, &ev, faps,
+            ));
+            posed
+                .iter()
+                .enumerate()
+                .map(|(mi, p)| fdt_render::pose::triangle_flips(&neutral[mi], p, &tris[mi]))
+                .sum()
+        })
+        .collect()
+}
+
+/// The zero-flip bar of the play issue, where it is met: `joy` and `anger` fold no triangle in
+/// any frame on either head.
 #[test]
-#[ignore = "known defect: inner and outer lip FAPs together fold a few skin triangles in some frames (modelers issue open)"]
+fn xface_joy_and_anger_play_on_both_heads_without_flips() {
+    for m in [reference(), small()] {
+        for s in ["joy", "anger"] {
+            check_frames(m, s, true);
+        }
+    }
+}
+
+/// Known gap of `fear` (the bar is 0): triangles turned over, summed over the stream's frames,
+/// per head, so that any regression fails. The stream gives the six lower-lip FAPs (5, 10,
+/// 11, 52, 57, 58) one value down to -870 with the jaw open to 713, and the corner FAPs 12,
+/// 13, 59, 60 one value down to -400: the decoder adds them, and with each FAP's table true
+/// to its own FP (an inner lip FAP alone moves the whole lip, or the lip band folds at -1000)
+/// the outer lip moves about twice the value, which the chin below cannot absorb. No FAP of
+/// those frames folds anything alone. The mid-lip FAPs' t² falloff (fap_impl.toml) took the
+/// sums from 2075 to 1677 (reference head) and 382 to 66 (small head); joy and anger went to 0.
+#[test]
+fn xface_fear_folds_at_most_the_known_triangles() {
+    for (label, m, known) in [
+        ("reference head", reference(), 1677),
+        ("small head", small(), 66),
+    ] {
+        let per = flips_per_frame(m, "fear");
+        let total: usize = per.iter().sum();
+        assert!(
+            total <= known,
+            "{label}: fear folds {total} triangle-frames (known {known}); per frame {per:?}"
+        );
+    }
+}
+
+// The whole zero-flip bar, fear included: see `xface_fear_folds_at_most_the_known_triangles`.
+// Run with `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs.
+#[test]
+#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) fold skin below the lip (modelers issue open)"]
 fn xface_streams_play_on_the_small_head_without_flips() {
     for s in STREAMS {
         check_frames(small(), s, true);
@@ -161,7 +213,7 @@ fn xface_streams_play_on_the_small_head_without_flips() {
 }
 
 #[test]
-#[ignore = "known defect: inner and outer lip FAPs together fold a few skin triangles in some frames (modelers issue open)"]
+#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) fold skin below the lip (modelers issue open)"]
 fn xface_streams_play_on_the_reference_head_without_flips() {
     for s in STREAMS {
         check_frames(reference(), s, true);

@@ -135,13 +135,13 @@ fn small_head_folds_nothing() {
 }
 
 /// Frame 24 of the Xface `joy` stream (tests/fap/xface/joy.fap), its low-level FAP values:
-/// the jaw open, both lips stretched and parted by inner and outer lip FAPs together. Known
-/// gap (the bar is 0): the stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one
-/// value, and the inner ones' tables move the whole lip (the outer ones fall off towards the
-/// inner contour), so the lip's middle still moves by about twice that value on top of the
-/// jaw; near the mouth corners a few triangles fold (reference head 2, was 4).
+/// the jaw open, both lips stretched and parted by inner and outer lip FAPs together, the six
+/// lower-lip FAPs (5, 10, 11, 52, 57, 58) at one value. The decoder adds them; since the
+/// mid-lip FAPs fall off with the paper's t² (fap_impl.toml) the FAPs of a contour share the
+/// lip instead of each moving most of it, and the frame folds nothing (it folded 2 triangles
+/// on the reference head and 1 on the small head with t^0.7).
 #[test]
-fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
+fn xface_joy_frame_24_folds_nothing() {
     let vals: &[(u8, f64)] = &[
         (3, 314.0),
         (4, -89.0),
@@ -176,12 +176,12 @@ fn xface_joy_frame_24_folds_at_most_the_known_triangles() {
         (
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
-            2,
+            0,
         ),
         (
             "tests/heads/small-head.wrl",
             "tests/heads/small-head.toml",
-            1,
+            0,
         ),
     ] {
         let m = load(model, sem);
