@@ -185,13 +185,14 @@ fn xface_joy_and_anger_play_on_both_heads_without_flips() {
 /// 13, 59, 60 one value down to -400: the decoder adds them, and with each FAP's table true
 /// to its own FP (an inner lip FAP alone moves the whole lip, or the lip band folds at -1000)
 /// the outer lip moves about twice the value, which the chin below cannot absorb. No FAP of
-/// those frames folds anything alone. The mid-lip FAPs' t² falloff (fap_impl.toml) took the
-/// sums from 2075 to 1677 (reference head) and 382 to 66 (small head); joy and anger went to 0.
+/// those frames folds anything alone. The mid-lip FAPs' t² falloff across the lip and FAP 5's
+/// t^6 falloff towards the outer contour (fap_impl.toml) took the sums from 2075 to 1510
+/// (reference head) and 382 to 25 (small head); joy and anger went to 0.
 #[test]
 fn xface_fear_folds_at_most_the_known_triangles() {
     for (label, m, known) in [
-        ("reference head", reference(), 1677),
-        ("small head", small(), 66),
+        ("reference head", reference(), 1510),
+        ("small head", small(), 25),
     ] {
         let per = flips_per_frame(m, "fear");
         let total: usize = per.iter().sum();

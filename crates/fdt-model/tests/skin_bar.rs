@@ -83,10 +83,13 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
 /// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63. The outer lip FAPs'
 /// weights fall towards the inner contour (`reach = false` on their seams): 51 was 0.95,
-/// 52 1.0, 55/56 1.0, 57/58 0.67.
+/// 52 1.0, 55/56 1.0, 57/58 0.67. FAP 5 0.47 -> 0.58: its weights fall off faster below the
+/// inner lip (t^6, fap_impl.toml) so that, with the outer lip FAP 52 that streams send with it,
+/// the lip is not moved twice (the Xface fear stream folded 66 triangle-frames on the small
+/// head with t², 25 now); where the guard lets them fall, more vertices follow the FP's depth.
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 0.81),
-    (5, 0.47),
+    (5, 0.58),
     (6, 0.93),
     (7, 0.93),
     (8, 1.0),
