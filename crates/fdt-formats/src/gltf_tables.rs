@@ -86,6 +86,9 @@ struct TransformEntry {
 /// A glTF with no morph targets and no transforms reads as empty tables; one whose morph
 /// targets were not written by fdt-build is [`GltfTablesError::NotFdt`].
 pub fn read_tables(bytes: &[u8]) -> Result<FaceDefTables, GltfTablesError> {
+    if let Some(hazard) = fdt_scene::gltf_in::gltf_crate_hazard(bytes) {
+        return Err(GltfTablesError::Gltf(hazard));
+    }
     let g = gltf::Gltf::from_slice(bytes).map_err(|e| GltfTablesError::Gltf(e.to_string()))?;
     let doc = g.document;
     let buffers = gltf::import_buffers(&doc, None, g.blob)

@@ -169,3 +169,17 @@ proptest! {
         let _ = read_tables(&glb);
     }
 }
+
+/// Found by the `gltf_read` fuzz target: the `gltf` crate subtracts its header size from the
+/// header's length without a check, and a POSITION naming a missing accessor makes its
+/// validation index out of bounds; both are refused before it sees them.
+#[test]
+fn inputs_the_gltf_crate_would_panic_on_are_errors() {
+    let short_length = *b"glTF\x02\x00\x00\x00\x00\x00\x00\x00";
+    let e = read_tables(&short_length).unwrap_err().to_string();
+    assert!(e.contains("not a valid GLB file"), "{e}");
+    let missing =
+        br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":7}}]}]}"#;
+    let e = read_tables(missing).unwrap_err().to_string();
+    assert!(e.contains("POSITION names accessor 7"), "{e}");
+}

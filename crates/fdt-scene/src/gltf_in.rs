@@ -256,6 +256,17 @@ fn glb_json_chunk(bytes: &[u8]) -> Result<&[u8], String> {
 /// A primitive whose POSITION names an accessor that does not exist. gltf-json's validation
 /// indexes the accessors with it before checking it (a panic), so this is checked first.
 fn position_accessor_out_of_range(json_text: &str, file: FileId) -> Option<Diagnostic> {
+    let message = missing_position_accessor(json_text)?;
+    Some(
+        Diagnostic::error(message)
+            .with_code("gltf::validation")
+            .with_label(file, find_key(json_text, "POSITION"), "this accessor index")
+            .with_help("re-export the model; the file's accessor indices are broken"),
+    )
+}
+
+/// The first primitive whose POSITION names an accessor the file does not have, in words.
+fn missing_position_accessor(json_text: &str) -> Option<String> {
     use gltf::json::mesh::Semantic;
     use gltf::json::validation::Checked;
     let root: gltf::json::Root = gltf::json::deserialize::from_str(json_text).ok()?;
@@ -266,19 +277,32 @@ fn position_accessor_out_of_range(json_text: &str, file: FileId) -> Option<Diagn
                 continue;
             };
             if i.value() >= n {
-                return Some(
-                    Diagnostic::error(format!(
-                        "mesh {m}, primitive {p}: POSITION names accessor {}, but the file has {n}",
-                        i.value()
-                    ))
-                    .with_code("gltf::validation")
-                    .with_label(file, find_key(json_text, "POSITION"), "this accessor index")
-                    .with_help("re-export the model; the file's accessor indices are broken"),
-                );
+                return Some(format!(
+                    "mesh {m}, primitive {p}: POSITION names accessor {}, but the file has {n}",
+                    i.value()
+                ));
             }
         }
     }
     None
+}
+
+/// What in `bytes` would make the `gltf` crate panic instead of returning an error: a GLB
+/// header or JSON chunk that does not fit the file (its length arithmetic overflows), or a
+/// POSITION that names a missing accessor (its validation indexes with it). Every reader of
+/// untrusted glTF checks this before `gltf::Gltf::from_slice`: the scene front end does, and
+/// so does `fdt_formats::gltf_tables`.
+pub fn gltf_crate_hazard(bytes: &[u8]) -> Option<String> {
+    let json = if bytes.starts_with(b"glTF") {
+        match glb_json_chunk(bytes) {
+            Ok(j) => j,
+            Err(m) => return Some(format!("not a valid GLB file: {m}")),
+        }
+    } else {
+        bytes
+    };
+    // Text that is not UTF-8 is an error the gltf crate reports itself.
+    missing_position_accessor(std::str::from_utf8(json).ok()?)
 }
 
 /// Whether an accessor has the dimensions and one of the component types a gltf reader expects.
