@@ -182,4 +182,18 @@ fn inputs_the_gltf_crate_would_panic_on_are_errors() {
         br#"{"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":7}}]}]}"#;
     let e = read_tables(missing).unwrap_err().to_string();
     assert!(e.contains("POSITION names accessor 7"), "{e}");
+    // The fuzzer's own inputs, kept as found: the second has bytes that are not UTF-8 inside a
+    // string, which the gltf crate reads anyway.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-regressions");
+    for (name, want) in [
+        ("glb-length-below-header.glb", "not a valid GLB file"),
+        (
+            "position-accessor-missing-non-utf8.gltf",
+            "POSITION names accessor",
+        ),
+    ] {
+        let bytes = std::fs::read(dir.join(name)).unwrap();
+        let e = read_tables(&bytes).unwrap_err().to_string();
+        assert!(e.contains(want), "{name}: {e}");
+    }
 }

@@ -301,8 +301,9 @@ pub fn gltf_crate_hazard(bytes: &[u8]) -> Option<String> {
     } else {
         bytes
     };
-    // Text that is not UTF-8 is an error the gltf crate reports itself.
-    missing_position_accessor(std::str::from_utf8(json).ok()?)
+    // The gltf crate reads some text that is not UTF-8 (inside strings) and validates it, so
+    // the check reads it too, with the bad bytes replaced.
+    missing_position_accessor(&String::from_utf8_lossy(json))
 }
 
 /// Whether an accessor has the dimensions and one of the component types a gltf reader expects.
