@@ -114,6 +114,15 @@ pub fn read_bytes(
         diags.push(d);
         return Err(LoadError::Invalid(diags));
     }
+    if let Some(message) = undecodable_buffer_uri(&json_text) {
+        diags.push(
+            Diagnostic::error(message)
+                .with_code("gltf::uri")
+                .with_label(file, find_key(&json_text, "uri"), "this URI")
+                .with_help("percent-encode the buffer's file name as UTF-8, or embed the buffer"),
+        );
+        return Err(LoadError::Invalid(diags));
+    }
     let gltf = match gltf::Gltf::from_slice(bytes) {
         Ok(g) => g,
         Err(e) => {
@@ -287,9 +296,51 @@ fn missing_position_accessor(json_text: &str) -> Option<String> {
     None
 }
 
+/// The first buffer URI that the `gltf` crate would percent-decode into bytes that are not
+/// UTF-8 (it unwraps that decoding), in words. URIs with a scheme (`data:`, `file:`) are not
+/// decoded that way.
+fn undecodable_buffer_uri(json_text: &str) -> Option<String> {
+    let root: gltf::json::Root = gltf::json::deserialize::from_str(json_text).ok()?;
+    for (i, b) in root.buffers.iter().enumerate() {
+        let Some(uri) = b.uri.as_deref() else {
+            continue;
+        };
+        if uri.contains(':') {
+            continue;
+        }
+        let raw = uri.as_bytes();
+        let mut decoded = Vec::with_capacity(raw.len());
+        let mut k = 0;
+        while k < raw.len() {
+            let hex = |c: u8| char::from(c).to_digit(16);
+            match (
+                raw[k],
+                raw.get(k + 1).and_then(|c| hex(*c)),
+                raw.get(k + 2).and_then(|c| hex(*c)),
+            ) {
+                (b'%', Some(hi), Some(lo)) => {
+                    decoded.push((hi * 16 + lo) as u8);
+                    k += 3;
+                }
+                (c, _, _) => {
+                    decoded.push(c);
+                    k += 1;
+                }
+            }
+        }
+        if std::str::from_utf8(&decoded).is_err() {
+            return Some(format!(
+                "buffer {i}: its URI {uri:?} percent-decodes to bytes that are not UTF-8"
+            ));
+        }
+    }
+    None
+}
+
 /// What in `bytes` would make the `gltf` crate panic instead of returning an error: a GLB
-/// header or JSON chunk that does not fit the file (its length arithmetic overflows), or a
-/// POSITION that names a missing accessor (its validation indexes with it). Every reader of
+/// header or JSON chunk that does not fit the file (its length arithmetic overflows), a
+/// POSITION that names a missing accessor (its validation indexes with it), or a buffer URI that
+/// percent-decodes to bytes that are not UTF-8 (its import unwraps the decoding). Every reader of
 /// untrusted glTF checks this before `gltf::Gltf::from_slice`: the scene front end does, and
 /// so does `fdt_formats::gltf_tables`.
 pub fn gltf_crate_hazard(bytes: &[u8]) -> Option<String> {
@@ -303,7 +354,8 @@ pub fn gltf_crate_hazard(bytes: &[u8]) -> Option<String> {
     };
     // The gltf crate reads some text that is not UTF-8 (inside strings) and validates it, so
     // the check reads it too, with the bad bytes replaced.
-    missing_position_accessor(&String::from_utf8_lossy(json))
+    let text = String::from_utf8_lossy(json);
+    missing_position_accessor(&text).or_else(|| undecodable_buffer_uri(&text))
 }
 
 /// Whether an accessor has the dimensions and one of the component types a gltf reader expects.
