@@ -807,22 +807,25 @@ fn guard_folds(
             .iter()
             .flat_map(|f| [0.25, 0.5, 0.75, 1.0].map(|k| k * f))
             .collect();
-        let folded: Vec<usize> = probes
-            .iter()
-            .map(|f| turned_over(rot, &tris, &[*f]))
-            .collect();
+        let census = |rot: &Rotation| -> Vec<usize> {
+            probes
+                .iter()
+                .map(|f| turned_over(rot, &tris, &[*f]))
+                .collect()
+        };
+        let restore = |rot: &mut Rotation, weights: &[f64]| {
+            for (g, w) in rot.group.iter_mut().zip(weights) {
+                g.weight = *w;
+            }
+        };
+        let folded = census(rot);
         limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
         // Where the limit cannot be met everywhere (a lid rolled far up its arc), the rounds
         // end between conflicting triangles, which may turn over a triangle that was not.
         // Keep their result only when no amplitude folds more than before.
-        let now: Vec<usize> = probes
-            .iter()
-            .map(|f| turned_over(rot, &tris, &[*f]))
-            .collect();
+        let now = census(rot);
         if now.iter().zip(&folded).any(|(n, b)| n > b) {
-            for (g, w) in rot.group.iter_mut().zip(&unguarded) {
-                g.weight = *w;
-            }
+            restore(rot, &unguarded);
         } else {
             // The guard's projection lowers the weights of the triangles it corrects, vertex by
             // vertex, and can leave a ridge (a column of vertices whose left and right
@@ -831,14 +834,8 @@ fn guard_folds(
             let guarded: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
             flatten_ridges(rot, &tris, &free, RIDGE_ROUNDS);
             limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
-            let smooth: Vec<usize> = probes
-                .iter()
-                .map(|f| turned_over(rot, &tris, &[*f]))
-                .collect();
-            if smooth.iter().zip(&now).any(|(n, b)| n > b) {
-                for (g, w) in rot.group.iter_mut().zip(&guarded) {
-                    g.weight = *w;
-                }
+            if census(rot).iter().zip(&now).any(|(n, b)| n > b) {
+                restore(rot, &guarded);
             }
         }
         rot.group.truncate(base);
