@@ -7,7 +7,7 @@
 //! decoding of the sections themselves.
 #![no_main]
 
-use fdt_table::{FdtMeta, read_fdt, read_fdt_header, write_fdt};
+use fdt_table::{read_fdt, read_fdt_header};
 use libfuzzer_sys::fuzz_target;
 
 fn u32_at(b: &[u8], at: usize) -> Option<u32> {
@@ -57,20 +57,10 @@ fn fix_checksums(data: &[u8]) -> Option<Vec<u8>> {
 fn check(data: &[u8]) {
     let _ = read_fdt_header(data);
     if let Ok(file) = read_fdt(data) {
-        let counts: Vec<(&str, u32)> = file
-            .vertex_counts
-            .iter()
-            .map(|(n, c)| (n.as_str(), *c))
-            .collect();
-        let meta = FdtMeta {
-            input_hash: file.header.input_hash,
-            tool_version: &file.tool_version,
-            model_name: &file.model_name,
-            vertex_counts: &counts,
-        };
-        if let Ok(bytes) = write_fdt(&file.tables, &meta) {
+        if let Ok(bytes) = file.write_back() {
             let again = read_fdt(&bytes).expect("written bytes read back");
             assert_eq!(again.tables, file.tables);
+            assert_eq!(again.pivots, file.pivots);
         }
     }
 }

@@ -12,7 +12,7 @@
 //! `FDT_BENCH_FDT=out.fdt cargo bench -p fdt-bench --bench fdt_file`
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
-use fdt_table::{FdtMeta, read_fdt, write_fdt};
+use fdt_table::read_fdt;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -23,18 +23,7 @@ fn bench(c: &mut Criterion) {
     };
     let bytes = std::fs::read(&path).expect("FDT_BENCH_FDT is readable");
     let file = read_fdt(&bytes).expect("FDT_BENCH_FDT is a valid .fdt");
-    let counts: Vec<(&str, u32)> = file
-        .vertex_counts
-        .iter()
-        .map(|(n, c)| (n.as_str(), *c))
-        .collect();
-    let meta = FdtMeta {
-        input_hash: file.header.input_hash,
-        tool_version: &file.tool_version,
-        model_name: &file.model_name,
-        vertex_counts: &counts,
-    };
-    let again = write_fdt(&file.tables, &meta).expect("writes back");
+    let again = file.write_back().expect("writes back");
     assert_eq!(again, bytes, "the writer reproduces the file byte for byte");
     eprintln!(
         "fdt_file: {} bytes, {} tables",
@@ -60,11 +49,11 @@ fn bench(c: &mut Criterion) {
         b.iter(|| std::fs::write(&out, &bytes).expect("writes"))
     });
     g.bench_function("write_fdt", |b| {
-        b.iter(|| black_box(write_fdt(black_box(&file.tables), &meta).expect("writes")))
+        b.iter(|| black_box(black_box(&file).write_back().expect("writes")))
     });
     g.bench_function("write_file", |b| {
         b.iter(|| {
-            let bytes = write_fdt(&file.tables, &meta).expect("writes");
+            let bytes = file.write_back().expect("writes");
             let tmp = dir.path().join(".out.fdt.tmp");
             std::fs::write(&tmp, &bytes).expect("writes");
             std::fs::rename(&tmp, &out).expect("renames");

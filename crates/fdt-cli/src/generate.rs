@@ -35,8 +35,10 @@ enum What {
 pub fn run(a: &GenerateArgs, mut cmd: clap::Command) -> i32 {
     match &a.what {
         What::Completions { shell } => {
-            completions(*shell, &mut cmd, &mut std::io::stdout());
-            0
+            // Into memory first: clap_complete panics when its writer fails (a closed pipe).
+            let mut text = Vec::new();
+            completions(*shell, &mut cmd, &mut text);
+            crate::emit(&String::from_utf8_lossy(&text), 0)
         }
         What::Man { out_dir: None } => {
             let mut out = std::io::stdout().lock();

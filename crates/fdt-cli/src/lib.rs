@@ -92,15 +92,11 @@ impl Failure {
     }
 }
 
-/// Reads a model and its semantics and resolves them into a [`FaceModel`].
+/// Reads a scene (VRML97, OBJ, glTF) through the scene front end, recording the files read.
 ///
 /// Warnings go to `session.diagnostics`; on [`Failure::Invalid`] the errors do too.
-pub fn load_model(
-    session: &mut Session,
-    model: &Path,
-    semantics: &Path,
-) -> Result<FaceModel, Failure> {
-    let scene = match fdt_scene::load::load(model, &mut session.sources) {
+pub fn load_scene(session: &mut Session, path: &Path) -> Result<fdt_scene::Scene, Failure> {
+    let scene = match fdt_scene::load::load(path, &mut session.sources) {
         Ok((scene, diags)) => {
             session.diagnostics.extend(diags);
             scene
@@ -117,9 +113,21 @@ pub fn load_model(
         }
     };
     session.inputs.extend(scene.files_read.iter().cloned());
-    if !session.inputs.iter().any(|p| p == model) {
-        session.inputs.insert(0, model.to_path_buf());
+    if !session.inputs.iter().any(|p| p == path) {
+        session.inputs.insert(0, path.to_path_buf());
     }
+    Ok(scene)
+}
+
+/// Reads a model and its semantics and resolves them into a [`FaceModel`].
+///
+/// Warnings go to `session.diagnostics`; on [`Failure::Invalid`] the errors do too.
+pub fn load_model(
+    session: &mut Session,
+    model: &Path,
+    semantics: &Path,
+) -> Result<FaceModel, Failure> {
+    let scene = load_scene(session, model)?;
     let sem = match fdt_semantics::load_semantics(semantics, &mut session.sources) {
         Ok((sem, diags)) => {
             session.diagnostics.extend(diags);
@@ -208,17 +216,52 @@ fn fdt_vertex_counts(model: &FaceModel, compiled: &Compiled) -> Vec<(String, u32
         .collect()
 }
 
-fn fdt_meta<'a>(
-    model: &'a FaceModel,
-    counts: &'a [(&'a str, u32)],
+/// The pivots the modelers inserted, by name, for a `.fdt`'s `PIVT` section (a player of the
+/// input scene inserts them). A pivot that wraps a node without a name cannot be listed.
+fn fdt_pivots(model: &FaceModel, compiled: &Compiled) -> Vec<fdt_table::FdtPivot> {
+    let scene = &model.scene;
+    let name_of = |id: fdt_scene::NodeId| -> Option<String> {
+        let i = id.0 as usize;
+        match scene.nodes.get(i) {
+            Some(n) => n.name.clone(),
+            // Inserted pivots take the ids after the scene's nodes, in list order.
+            None => compiled
+                .added_pivots
+                .get(i - scene.nodes.len())
+                .map(|p| p.name.clone()),
+        }
+    };
+    compiled
+        .added_pivots
+        .iter()
+        .filter_map(|p| {
+            Some(fdt_table::FdtPivot {
+                name: p.name.clone(),
+                center: p.center.to_array(),
+                wraps: p.wraps.iter().map(|w| name_of(*w)).collect::<Option<_>>()?,
+            })
+        })
+        .collect()
+}
+
+/// Streams the `.fdt` of a compiled model into `w` (see [`fdt_table::write_fdt_to`]).
+fn write_fdt_to<W: std::io::Write + std::io::Seek>(
+    model: &FaceModel,
+    compiled: &Compiled,
     input_hash: [u8; 32],
-) -> fdt_table::FdtMeta<'a> {
-    fdt_table::FdtMeta {
+    w: &mut W,
+) -> Result<u64, fdt_table::FdtError> {
+    let counts = fdt_vertex_counts(model, compiled);
+    let counts: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
+    let pivots = fdt_pivots(model, compiled);
+    let meta = fdt_table::FdtMeta {
         input_hash,
         tool_version: TOOL_VERSION,
         model_name: &model.name,
-        vertex_counts: counts,
-    }
+        vertex_counts: &counts,
+        pivots: &pivots,
+    };
+    fdt_table::write_fdt_to(&compiled.tables, &meta, w)
 }
 
 /// Writes a compiled model in `format` to `path` atomically ([`write_atomic`]) and returns
@@ -239,12 +282,9 @@ pub fn write_output(
         write_atomic(path, &bytes).map_err(|e| io(&e))?;
         return Ok(bytes.len() as u64);
     }
-    let counts = fdt_vertex_counts(model, compiled);
-    let counts_ref: Vec<(&str, u32)> = counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-    let meta = fdt_meta(model, &counts_ref, input_hash);
     let mut size = 0;
     atomic::write_atomic_with(path, |f| {
-        size = fdt_table::write_fdt_to(&compiled.tables, &meta, f)?;
+        size = write_fdt_to(model, compiled, input_hash, f)?;
         Ok(())
     })
     .map_err(|e| match e {
@@ -276,11 +316,9 @@ pub fn render_output_with_hash(
     let err = |e: &dyn std::fmt::Display| Failure::Output(e.to_string());
     match format {
         Format::Fdt => {
-            let counts = fdt_vertex_counts(model, compiled);
-            let counts_ref: Vec<(&str, u32)> =
-                counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-            let meta = fdt_meta(model, &counts_ref, input_hash);
-            fdt_table::write_fdt(&compiled.tables, &meta).map_err(|e| err(&e))
+            let mut out = std::io::Cursor::new(Vec::new());
+            write_fdt_to(model, compiled, input_hash, &mut out).map_err(|e| err(&e))?;
+            Ok(out.into_inner())
         }
         Format::Wrl => fdt_formats::mpeg4_vrml::write(&out, fdt_formats::mpeg4_vrml::Flavour::Wrl)
             .map(String::into_bytes)

@@ -6,6 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+mod compiled;
 mod generate;
 mod play;
 mod progress;
@@ -125,6 +126,17 @@ fn main() -> ExitCode {
 fn usage_error(msg: &str) -> i32 {
     eprintln!("error: {msg}");
     2
+}
+
+/// Writes `text` to standard output and returns `code`; 2 if the write fails. A reader that
+/// closed the pipe early (`| head`) is not a failure.
+fn emit(text: &str, code: i32) -> i32 {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => code,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => code,
+        Err(e) => usage_error(&format!("cannot write to standard output: {e}")),
+    }
 }
 
 fn print_diagnostics(session: &Session, quiet: bool) {
@@ -294,17 +306,20 @@ fn check(a: &CheckArgs) -> i32 {
             "diagnostics": diags,
             "summary": summary,
         });
-        println!("{}", serde_json::to_string_pretty(&doc).unwrap_or_default());
-        return match result {
+        let code = match result {
             Ok(_) => 0,
             Err(f) => f.exit_code(),
         };
+        let text = serde_json::to_string_pretty(&doc).unwrap_or_default() + "\n";
+        return emit(&text, code);
     }
     match result {
         Ok(model) => {
             print_diagnostics(&session, false);
-            print!("{}", fdt_semantics::summary(&model, &session.diagnostics));
-            0
+            emit(
+                &fdt_semantics::summary(&model, &session.diagnostics).to_string(),
+                0,
+            )
         }
         Err(f) => report_failure(&session, &f, false),
     }
@@ -318,12 +333,12 @@ fn inspect(a: &InspectArgs) -> i32 {
     };
     match fdt_formats::inspect::inspect(Path::new(&a.file)) {
         Ok(s) => {
-            if json {
-                println!("{}", serde_json::to_string_pretty(&s).unwrap_or_default());
+            let text = if json {
+                serde_json::to_string_pretty(&s).unwrap_or_default() + "\n"
             } else {
-                print!("{s}");
-            }
-            0
+                s.to_string()
+            };
+            emit(&text, 0)
         }
         Err(e) => {
             // A file with errors comes back as rendered diagnostics, which carry their own

@@ -25,15 +25,23 @@ use fdt_build::{Failure, Session};
 use fdt_formats::gltf_out::{interval_weights, target_name};
 use fdt_scene::{MeshId, NodeKind, Scene};
 use fdt_table::{Evaluator, FaceDefTables, FapValues, TransformState};
+
+use crate::compiled::CompiledModel;
 use serde_json::{Value, json};
 
 /// Arguments of `fdt-build play`.
+///
+/// Three ways to name the model: `MODEL SEMANTICS` compiles it first; a compiled scene alone
+/// (the `.wrl`, `.bt`, `.glb` or `.gltf` fdt-build wrote) plays the tables it holds; `TABLES.fdt
+/// SCENE` plays a `.fdt` on the scene it was compiled for (the input model or a compiled scene).
 #[derive(Args, Debug)]
 pub struct PlayArgs {
-    /// The face model (.wrl, .wrl.gz, .wrz, .obj, .gltf, .glb).
+    /// The face model (.wrl, .wrl.gz, .wrz, .obj, .gltf, .glb), a compiled scene, or a .fdt.
     pub model: PathBuf,
-    /// The semantics file (semantics.toml).
-    pub semantics: PathBuf,
+    /// The semantics file (semantics.toml) of a model to compile; with a .fdt, the scene it
+    /// animates; none with a compiled scene.
+    #[arg(value_name = "SEMANTICS|SCENE")]
+    pub second: Option<PathBuf>,
     /// The FAP stream (.fap, MPEG-4 ASCII).
     #[arg(long)]
     pub fap: PathBuf,
@@ -109,18 +117,35 @@ pub fn load_stream(session: &mut Session, path: &Path) -> Result<fdt_fap::FapStr
     }
 }
 
+/// The model to play: compiled now from a model and its semantics, or read compiled.
+fn playable(session: &mut Session, a: &PlayArgs) -> Result<CompiledModel, Failure> {
+    match &a.second {
+        Some(scene) if crate::compiled::is_fdt(&a.model) => {
+            crate::compiled::load_fdt_with_scene(session, &a.model, scene)
+        }
+        Some(semantics) => {
+            let model = fdt_build::load_model(session, &a.model, semantics)?;
+            let opts = fdt_build::CompileOptions {
+                threads: a.threads,
+                ..fdt_build::CompileOptions::default()
+            };
+            let compiled = fdt_build::compile(&model, &opts);
+            let scene = fdt_build::output_scene(&model, &compiled)?;
+            Ok(CompiledModel {
+                name: model.name,
+                scene,
+                tables: compiled.tables,
+            })
+        }
+        None => crate::compiled::load_compiled(session, &a.model),
+    }
+}
+
 fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
     let stream = load_stream(session, &a.fap)?;
-    let model = fdt_build::load_model(session, &a.model, &a.semantics)?;
-    let opts = fdt_build::CompileOptions {
-        threads: a.threads,
-        ..fdt_build::CompileOptions::default()
-    };
-    let compiled = fdt_build::compile(&model, &opts);
-    let mut scene = model.scene.clone();
-    fdt_model::pivot::insert_pivots(&mut scene, &compiled.added_pivots)
-        .map_err(|e| Failure::Output(e.to_string()))?;
-    let tables = &compiled.tables;
+    let model = playable(session, a)?;
+    let scene = model.scene;
+    let tables = &model.tables;
     let ev = Evaluator::new(tables);
     let frames = stream.fap_values();
     let fps = stream.header.fps;

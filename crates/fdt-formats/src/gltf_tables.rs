@@ -86,6 +86,43 @@ struct TransformEntry {
 /// A glTF with no morph targets and no transforms reads as empty tables; one whose morph
 /// targets were not written by fdt-build is [`GltfTablesError::NotFdt`].
 pub fn read_tables(bytes: &[u8]) -> Result<FaceDefTables, GltfTablesError> {
+    read(bytes, Numbering::Source)
+}
+
+/// [`read_tables`] with each table vertex given as the glTF vertices written for it (a source
+/// vertex that the writer copied at a texture seam becomes every one of its copies, each with
+/// its displacements): the numbering the scene front end ([`fdt_scene::gltf_in`]) reads from
+/// the same file, so that the file alone can be animated.
+pub fn read_tables_by_written_vertex(bytes: &[u8]) -> Result<FaceDefTables, GltfTablesError> {
+    read(bytes, Numbering::Written)
+}
+
+/// Who wrote a glTF and what it calls its model: `asset.generator` and the default scene's
+/// name (fdt-build writes its version and the model's name there). `None` if the bytes are
+/// not a readable glTF.
+pub fn written_by(bytes: &[u8]) -> Option<(Option<String>, Option<String>)> {
+    if fdt_scene::gltf_in::gltf_crate_hazard(bytes).is_some() {
+        return None;
+    }
+    let g = gltf::Gltf::from_slice(bytes).ok()?;
+    let generator = g.document.as_json().asset.generator.clone();
+    let name = g
+        .document
+        .default_scene()
+        .and_then(|sc| sc.name().map(str::to_string));
+    Some((generator, name))
+}
+
+/// Which vertex numbers the read tables use.
+#[derive(Clone, Copy, PartialEq)]
+enum Numbering {
+    /// The source mesh's (the `_FDT_VERTEX` attribute's values).
+    Source,
+    /// The glTF primitive's.
+    Written,
+}
+
+fn read(bytes: &[u8], numbering: Numbering) -> Result<FaceDefTables, GltfTablesError> {
     if let Some(hazard) = fdt_scene::gltf_in::gltf_crate_hazard(bytes) {
         return Err(GltfTablesError::Gltf(hazard));
     }
@@ -100,7 +137,7 @@ pub fn read_tables(bytes: &[u8]) -> Result<FaceDefTables, GltfTablesError> {
         let name = mesh
             .name()
             .map_or_else(|| format!("mesh#{}", mesh.index()), str::to_string);
-        for m in read_mesh(&mesh, &name, &data)? {
+        for m in read_mesh(&mesh, &name, &data, numbering)? {
             table(&mut tables, m.0, m.1).meshes.push(m.2);
         }
     }
@@ -153,6 +190,7 @@ fn read_mesh(
     mesh: &gltf::Mesh,
     name: &str,
     data: &[&[u8]],
+    numbering: Numbering,
 ) -> Result<Vec<(u8, u8, FaceDefMesh)>, GltfTablesError> {
     let bad = |reason: String| GltfTablesError::Invalid {
         mesh: name.to_string(),
@@ -240,8 +278,28 @@ fn read_mesh(
     }
     for m in &mut out {
         m.2.target = name.to_string();
+        if numbering == Numbering::Written {
+            to_written(&mut m.2, &source);
+        }
     }
     Ok(out)
+}
+
+/// Renumbers a FaceDefMesh read by source vertex to the written vertices: each written vertex
+/// takes its source vertex's displacements, in written order.
+fn to_written(m: &mut FaceDefMesh, source: &[u32]) {
+    let n = m.borders.len().saturating_sub(1);
+    let row: BTreeMap<u32, usize> = m.indices.iter().enumerate().map(|(i, &v)| (v, i)).collect();
+    let mut indices = Vec::new();
+    let mut displacements = Vec::new();
+    for (w, s) in source.iter().enumerate() {
+        if let Some(&r) = row.get(s) {
+            indices.push(w as u32);
+            displacements.extend_from_slice(&m.displacements[r * n..(r + 1) * n]);
+        }
+    }
+    m.indices = indices;
+    m.displacements = displacements;
 }
 
 /// A FaceDefMesh being read: its `(fapID, highLevelSelect)`, borders, and per interval the

@@ -287,6 +287,15 @@ pub fn inspect_bytes(
                 .map(|x| format!("{} ({} B)", String::from_utf8_lossy(&x.kind), x.length))
                 .collect();
             s.details.push(("sections".into(), kinds.join(", ")));
+            if !f.pivots.is_empty() {
+                let list: Vec<String> = f
+                    .pivots
+                    .iter()
+                    .map(|p| format!("{} (around {})", p.name, p.wraps.join(", ")))
+                    .collect();
+                s.details
+                    .push(("pivots the compiler inserted".into(), list.join("; ")));
+            }
             for (name, count) in &f.vertex_counts {
                 s.objects.push(ObjectSummary {
                     name: name.clone(),
@@ -337,18 +346,7 @@ pub fn inspect_bytes(
             let f = map.add(path.display().to_string(), text.to_string());
             let doc = crate::mpeg4_vrml::read_document(text, f, &map)
                 .map_err(|ds| invalid(map.render_all(&ds)))?;
-            if let Some(line) = text
-                .lines()
-                .take(3)
-                .find(|l| l.contains("MPEG-4 face model"))
-                && let Some(q) = line.find('"')
-                && let Ok(name) = serde_json::Deserializer::from_str(&line[q..])
-                    .into_iter::<String>()
-                    .next()
-                    .transpose()
-            {
-                s.model = name;
-            }
+            s.model = crate::mpeg4_vrml::model_name(text);
             let flavour = match format {
                 Format::Bt => "bt (BIFS-text, no PROTOs)",
                 Format::Vrml97 => "vrml97 (MPEG-4 nodes declared as PROTOs)",

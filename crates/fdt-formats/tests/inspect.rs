@@ -14,6 +14,7 @@ fn fdt_bytes() -> Vec<u8> {
         tool_version: "fdt-build test",
         model_name: "small-scene",
         vertex_counts: &[("Skin", 5), ("mesh#2", 3)],
+        ..fdt_table::FdtMeta::default()
     };
     fdt_table::write_fdt(&small_tables(), &meta).unwrap()
 }

@@ -80,7 +80,7 @@ fn texts(out: &OutputModel) -> Vec<(&'static str, String)> {
 
 /// A mesh's positions (local coordinates), found by its label.
 fn positions(scene: &Scene, label: &str) -> Option<Vec<[f64; 3]>> {
-    let m = mesh_by_label(scene, label)?;
+    let m = scene.find_mesh_by_label(label)?;
     Some(
         scene
             .mesh(m)
@@ -89,12 +89,6 @@ fn positions(scene: &Scene, label: &str) -> Option<Vec<[f64; 3]>> {
             .map(|p| p.to_array())
             .collect(),
     )
-}
-
-fn mesh_by_label(scene: &Scene, label: &str) -> Option<MeshId> {
-    (0..scene.meshes.len())
-        .map(|i| MeshId(i as u32))
-        .find(|&m| scene.mesh_label(m) == label)
 }
 
 #[test]
@@ -205,7 +199,7 @@ fn every_format_round_trips_and_deforms_the_same() {
         // World positions of every mesh survive (pivots inserted with centers change nothing).
         for i in 0..model.scene.meshes.len() {
             let label = model.scene.mesh_label(MeshId(i as u32));
-            if let Some(m1) = mesh_by_label(&doc.scene, &label) {
+            if let Some(m1) = doc.scene.find_mesh_by_label(&label) {
                 let w0 = model.scene.world_positions(MeshId(i as u32));
                 let w1 = doc.scene.world_positions(m1);
                 for (a, b) in w0.iter().zip(&w1) {

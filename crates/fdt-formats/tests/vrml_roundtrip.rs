@@ -36,12 +36,6 @@ fn read_err(text: &str) -> String {
     }
 }
 
-fn mesh_by_label(scene: &Scene, label: &str) -> Option<MeshId> {
-    (0..scene.meshes.len())
-        .map(|i| MeshId(i as u32))
-        .find(|&m| scene.mesh_label(m) == label)
-}
-
 #[test]
 fn small_scene_round_trips_in_every_flavour() {
     let (s, t) = (small_scene(), small_tables());
@@ -63,7 +57,7 @@ fn small_scene_round_trips_in_every_flavour() {
         // Geometry comes back bit for bit, in each mesh's local coordinates.
         for (i, m) in s.meshes.iter().enumerate() {
             let label = s.mesh_label(MeshId(i as u32));
-            let Some(back) = mesh_by_label(&doc.scene, &label) else {
+            let Some(back) = doc.scene.find_mesh_by_label(&label) else {
                 // The unnamed mesh is found under its generated Shape name.
                 assert_eq!(label, "mesh#2");
                 continue;
@@ -85,7 +79,7 @@ fn small_scene_round_trips_in_every_flavour() {
         }
         assert_eq!(doc.scene.meshes_under(pivot).len(), 1);
         // World matrices survive: the skin's world positions are the same.
-        let skin = mesh_by_label(&doc.scene, "Skin").unwrap();
+        let skin = doc.scene.find_mesh_by_label("Skin").unwrap();
         assert_eq!(
             doc.scene.world_positions(skin),
             s.world_positions(MeshId(0))
@@ -156,7 +150,7 @@ fn assert_same_deformation(orig: (&Scene, &FaceDefTables), back: (&Scene, &FaceD
             let mut faps = FapValues::new();
             faps.set(table.fap_id, a);
             for fm in &table.meshes {
-                let m0 = mesh_by_label(orig.0, &fm.target).unwrap();
+                let m0 = orig.0.find_mesh_by_label(&fm.target).unwrap();
                 let neutral0: Vec<[f64; 3]> = orig
                     .0
                     .mesh(m0)
@@ -167,9 +161,12 @@ fn assert_same_deformation(orig: (&Scene, &FaceDefTables), back: (&Scene, &FaceD
                 let want = ev_orig.deform(&fm.target, &neutral0, &faps);
                 // The re-read scene knows the mesh by the same target (via the mapping comment
                 // for the unnamed one) — find it through the re-read table's Shape.
-                let m1 = mesh_by_label(back.0, &fm.target)
+                let m1 = back
+                    .0
+                    .find_mesh_by_label(&fm.target)
                     .or_else(|| {
-                        mesh_by_label(back.0, &format!("{}_shape", fm.target.replace('#', "_")))
+                        back.0
+                            .find_mesh_by_label(&format!("{}_shape", fm.target.replace('#', "_")))
                     })
                     .unwrap();
                 let neutral1: Vec<[f64; 3]> = back

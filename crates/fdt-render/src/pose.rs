@@ -23,14 +23,6 @@ pub fn mesh_triangles(scene: &Scene, mesh: MeshId) -> Vec<[u32; 3]> {
         .collect()
 }
 
-/// The mesh a table target label names: the first mesh with that label (the rule the glTF
-/// writer follows too).
-fn mesh_of_label(scene: &Scene, label: &str) -> Option<MeshId> {
-    (0..scene.meshes.len())
-        .map(|i| MeshId(i as u32))
-        .find(|&id| scene.mesh_label(id) == label)
-}
-
 /// The neutral fields of a Transform as the evaluator sees them.
 pub fn neutral_state(t: &fdt_scene::TransformFields) -> TransformState {
     TransformState {
@@ -58,7 +50,7 @@ pub fn neutral_state(t: &fdt_scene::TransformFields) -> TransformState {
 pub fn posed_scene(scene: &Scene, ev: &Evaluator, faps: &FapValues) -> Scene {
     let mut out = scene.clone();
     for label in ev.mesh_targets() {
-        if let Some(id) = mesh_of_label(scene, label) {
+        if let Some(id) = scene.find_mesh_by_label(label) {
             let m = &mut out.meshes[id.0 as usize];
             let neutral: Vec<[f64; 3]> = m.positions.iter().map(|p| p.to_array()).collect();
             let posed = ev.deform(label, &neutral, faps);

@@ -360,4 +360,12 @@ impl Scene {
         }
         format!("mesh#{}", mesh.0)
     }
+
+    /// The mesh a table target names: the first mesh whose [`Scene::mesh_label`] is `label`
+    /// (the rule every writer follows).
+    pub fn find_mesh_by_label(&self, label: &str) -> Option<MeshId> {
+        (0..self.meshes.len())
+            .map(|i| MeshId(i as u32))
+            .find(|&id| self.mesh_label(id) == label)
+    }
 }

@@ -69,12 +69,18 @@
 //! `docs/fdt-format.md` in the repository.
 //!
 //! ```
-//! use fdt_table::{FaceDefTables, FdtMeta, read_fdt, read_fdt_header, write_fdt};
+//! use fdt_table::{FaceDefTables, FdtMeta, FdtPivot, read_fdt, read_fdt_header, write_fdt};
+//! // The Transform the compiler inserted around the eye, for players of the input scene.
+//! let pivots = [FdtPivot { name: "LeftEye_yaw".into(), center: [3.0, 2.5, 3.4],
+//!                          wraps: vec!["LeftEye".into()] }];
 //! let meta = FdtMeta { input_hash: [1; 32], tool_version: "fdt-build 0.1.0",
-//!                      model_name: "head", vertex_counts: &[("face", 468)] };
+//!                      model_name: "head", vertex_counts: &[("face", 468)], pivots: &pivots };
 //! let bytes = write_fdt(&FaceDefTables::default(), &meta)?;
 //! assert_eq!(read_fdt_header(&bytes)?.input_hash, [1; 32]);
-//! assert_eq!(read_fdt(&bytes)?.vertex_counts, vec![("face".to_string(), 468)]);
+//! let file = read_fdt(&bytes)?;
+//! assert_eq!(file.vertex_counts, vec![("face".to_string(), 468)]);
+//! assert_eq!(file.pivots, pivots);
+//! assert_eq!(file.write_back()?, bytes);
 //! # Ok::<(), fdt_table::FdtError>(())
 //! ```
 
@@ -92,8 +98,8 @@ pub use decode::{eval_checked_mesh_table, eval_mesh_table, interval_of, vertex_o
 pub use evaluator::Evaluator;
 pub use faps::{ExpressionBlend, FAP_COUNT, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 pub use format::{
-    FdtError, FdtFile, FdtHeader, FdtMeta, SectionInfo, read_fdt, read_fdt_header, write_fdt,
-    write_fdt_to,
+    FdtError, FdtFile, FdtHeader, FdtMeta, FdtPivot, SectionInfo, read_fdt, read_fdt_header,
+    write_fdt, write_fdt_to,
 };
 pub use ir::*;
 pub use transform::{TransformState, apply_transform, compose_rotations};

@@ -69,10 +69,10 @@ fn wrong_major_version_is_refused_and_newer_minor_is_read() {
     let mut b = sample_bytes();
     b[8] = 2;
     fix_header_crc(&mut b);
-    assert_fails_with(&b, "version 2.0 is not supported");
+    assert_fails_with(&b, "version 2.1 is not supported");
     assert!(matches!(
         read_fdt_header(&b),
-        Err(FdtError::UnsupportedVersion { major: 2, minor: 0 })
+        Err(FdtError::UnsupportedVersion { major: 2, minor: 1 })
     ));
 
     let (_, hash, secs) = split(&sample_bytes());
@@ -85,7 +85,7 @@ fn longer_records_and_meta_of_a_later_minor_version_are_read() {
     let (_, hash, mut secs) = split(&sample_bytes());
     for s in &mut secs {
         let grow = match &s.kind {
-            b"TABL" | b"MESH" | b"XFRM" | b"NVTX" => true,
+            b"TABL" | b"MESH" | b"XFRM" | b"NVTX" | b"PIVT" => true,
             b"META" => {
                 s.data.extend_from_slice(&[9; 12]);
                 false
@@ -124,7 +124,7 @@ fn unknown_sections_are_skipped_unless_required() {
     );
     let file = read_fdt(&assemble(minor, &hash, &secs)).unwrap();
     assert_eq!(file.tables, common::sample_tables());
-    assert_eq!(file.sections.len(), 10);
+    assert_eq!(file.sections.len(), 11);
     secs[2].flags = 1;
     assert_fails_with(
         &assemble(minor, &hash, &secs),
@@ -179,29 +179,29 @@ fn section_placement_is_checked() {
         (0, 8, 1 << 40, "runs past the end"),
         (0, 16, u64::MAX, "runs past the end"),
         (1, 8, 0x1e8, "16-byte aligned"),
-        (1, 8, 0x180, "overlaps"),
+        (1, 8, 0x1a0, "overlaps"),
         (0, 8, 0x40, "16-byte aligned offset after the section table"),
     ];
     for (i, field, value, words) in cases {
         let mut b = bytes.clone();
         let at = entry(i) + field;
         b[at..at + 8].copy_from_slice(&value.to_le_bytes());
-        fix_table_crc(&mut b, 9);
+        fix_table_crc(&mut b, 10);
         assert_fails_with(&b, words);
     }
     // Non-zero padding and unknown flag bits.
     let mut b = bytes.clone();
-    b[0x1df] = 1;
+    b[0x21f] = 1;
     assert_fails_with(&b, "padding");
     let mut b = bytes.clone();
     b[entry(3) + 4] = 4;
-    fix_table_crc(&mut b, 9);
+    fix_table_crc(&mut b, 10);
     assert_fails_with(&b, "unknown flag bits");
 }
 
 #[test]
 fn absurd_counts_in_every_directory() {
-    for k in [b"TABL", b"MESH", b"XFRM", b"NVTX"] {
+    for k in [b"TABL", b"MESH", b"XFRM", b"NVTX", b"PIVT"] {
         for count in [u32::MAX, 1 << 28, 1000] {
             let b = with_section(k, |d| put_u32(d, 0, count));
             assert_fails_with(&b, "do not fit");
@@ -213,6 +213,63 @@ fn absurd_counts_in_every_directory() {
     }
     let b = with_section(b"STRS", |d| put_u32(d, 0, u32::MAX));
     assert_fails_with(&b, "4294967295 strings do not fit");
+}
+
+#[test]
+fn pivot_records_that_contradict_each_other_are_refused() {
+    // The sample's PIVT: records 0 and 1 are Head_yaw (around "face", "LeftEye"), record 2 is
+    // LeftEye_yaw (around "LeftEye"); 32 bytes each after the 8-byte count and size.
+    let rec = |i: usize| 8 + 32 * i;
+    let nan = f64::NAN.to_bits();
+    let put_f64 = |d: &mut Vec<u8>, at: usize, bits: u64| {
+        d[at..at + 8].copy_from_slice(&bits.to_le_bytes());
+    };
+    let cases: Vec<(Vec<u8>, &str)> = vec![
+        (
+            with_section(b"PIVT", |d| put_f64(d, rec(2) + 16, nan)),
+            "not finite",
+        ),
+        (
+            with_section(b"PIVT", |d| put_f64(d, rec(1) + 8, 1.5f64.to_bits())),
+            "two different centres",
+        ),
+        (
+            // Record 0 wraps "LeftEye" in place of "face": Head_yaw wraps it twice.
+            with_section(b"PIVT", |d| {
+                let left = u32::from_le_bytes(d[rec(1) + 4..rec(1) + 8].try_into().unwrap());
+                put_u32(d, rec(0) + 4, left);
+            }),
+            "twice",
+        ),
+        (
+            // Names Head_yaw, LeftEye_yaw, Head_yaw (with Head_yaw's centre each time).
+            with_section(b"PIVT", |d| {
+                let head = u32::from_le_bytes(d[rec(0)..rec(0) + 4].try_into().unwrap());
+                let eye = u32::from_le_bytes(d[rec(2)..rec(2) + 4].try_into().unwrap());
+                put_u32(d, rec(1), eye);
+                put_u32(d, rec(2), head);
+                let c: Vec<u8> = d[rec(0) + 8..rec(0) + 32].to_vec();
+                d[rec(2) + 8..rec(2) + 32].copy_from_slice(&c);
+            }),
+            "not consecutive",
+        ),
+        (
+            with_section(b"PIVT", |d| put_u32(d, rec(0), 999)),
+            "string 999",
+        ),
+    ];
+    for (bytes, words) in cases {
+        assert_fails_with(&bytes, words);
+    }
+    // The optional section is skipped by omission: no pivots.
+    let (minor, hash, secs) = split(&sample_bytes());
+    let without: Vec<Raw> = secs.into_iter().filter(|s| &s.kind != b"PIVT").collect();
+    assert!(
+        read_fdt(&assemble(minor, &hash, &without))
+            .unwrap()
+            .pivots
+            .is_empty()
+    );
 }
 
 #[test]
@@ -386,16 +443,9 @@ proptest! {
             Err(e) => prop_assert!(!e.to_string().is_empty()),
             // What the reader accepts is valid: it writes back and reads to the same tables.
             Ok(file) => {
-                let counts: Vec<(&str, u32)> =
-                    file.vertex_counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-                let meta = fdt_table::FdtMeta {
-                    input_hash: file.header.input_hash,
-                    tool_version: &file.tool_version,
-                    model_name: &file.model_name,
-                    vertex_counts: &counts,
-                };
-                let again = read_fdt(&fdt_table::write_fdt(&file.tables, &meta).unwrap()).unwrap();
+                let again = read_fdt(&file.write_back().unwrap()).unwrap();
                 prop_assert_eq!(again.tables, file.tables);
+                prop_assert_eq!(again.pivots, file.pivots);
             }
         }
     }
@@ -425,7 +475,7 @@ fn error_messages_snapshot() {
     };
     flip("bit flip in the header", 20);
     flip("bit flip in the section table", 100);
-    flip("bit flip in the MESH section", 0x250);
+    flip("bit flip in the MESH section", 0x290);
     let mut v2 = bytes.clone();
     v2[8] = 2;
     fix_header_crc(&mut v2);

@@ -5,8 +5,8 @@ mod common;
 
 use common::{sample_bytes, sample_meta, sample_tables};
 use fdt_table::{
-    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, FdtMeta, TransformField, read_fdt,
-    read_fdt_header, write_fdt, write_fdt_to,
+    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, FdtMeta, FdtPivot, TransformField,
+    read_fdt, read_fdt_header, write_fdt, write_fdt_to,
 };
 use fdt_testkit::fdt_layout::{assemble, split};
 use proptest::prelude::*;
@@ -103,12 +103,35 @@ fn arb_tables() -> impl Strategy<Value = FaceDefTables> {
     .prop_map(|tables| FaceDefTables { tables })
 }
 
+/// Pivot lists as the compiler writes them: distinct names, each wrapping distinct named nodes.
+fn arb_pivots() -> impl Strategy<Value = Vec<FdtPivot>> {
+    proptest::collection::vec(
+        (
+            "\\PC{1,8}",
+            proptest::array::uniform3(-1e6f64..1e6),
+            proptest::collection::btree_set("\\PC{1,8}", 1..4),
+        ),
+        0..4,
+    )
+    .prop_map(|list| {
+        list.into_iter()
+            .enumerate()
+            .map(|(i, (name, center, wraps))| FdtPivot {
+                name: format!("{i}{name}"),
+                center,
+                wraps: wraps.into_iter().collect(),
+            })
+            .collect()
+    })
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
     fn write_then_read_gives_the_same_tables(tables in arb_tables(), hash in any::<[u8; 32]>(),
-                                             name in "\\PC{0,20}", with_counts in any::<bool>()) {
+                                             name in "\\PC{0,20}", with_counts in any::<bool>(),
+                                             pivots in arb_pivots()) {
         // Vertex counts for every target, large enough for its indices.
         let mut counts: Vec<(&str, u32)> = Vec::new();
         if with_counts {
@@ -120,7 +143,8 @@ proptest! {
                 }
             }
         }
-        let meta = FdtMeta { input_hash: hash, tool_version: "t 1", model_name: &name, vertex_counts: &counts };
+        let meta = FdtMeta { input_hash: hash, tool_version: "t 1", model_name: &name, vertex_counts: &counts,
+                             pivots: &pivots };
         let bytes = write_fdt(&tables, &meta).unwrap();
         prop_assert_eq!(bytes.len() % 16, 0);
         let file = read_fdt(&bytes).unwrap();
@@ -130,12 +154,10 @@ proptest! {
         prop_assert_eq!(file.header.input_hash, hash);
         let back: Vec<(&str, u32)> = file.vertex_counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
         prop_assert_eq!(back, counts.clone());
+        prop_assert_eq!(&file.pivots, &pivots);
         // Deterministic, and canonical: writing what was read gives the same bytes.
         prop_assert_eq!(&write_fdt(&tables, &meta).unwrap(), &bytes);
-        let counts2: Vec<(&str, u32)> = file.vertex_counts.iter().map(|(n, c)| (n.as_str(), *c)).collect();
-        let meta2 = FdtMeta { input_hash: file.header.input_hash, tool_version: &file.tool_version,
-                              model_name: &file.model_name, vertex_counts: &counts2 };
-        prop_assert_eq!(&write_fdt(&file.tables, &meta2).unwrap(), &bytes);
+        prop_assert_eq!(&file.write_back().unwrap(), &bytes);
         // The independent layout code of the tests reproduces the writer's bytes.
         let (minor, h, secs) = split(&bytes);
         prop_assert_eq!(&assemble(minor, &h, &secs), &bytes);
@@ -229,9 +251,10 @@ fn the_sample_round_trips_and_is_deterministic() {
     assert_eq!(
         kinds,
         [
-            "STRS", "META", "TABL", "MESH", "XFRM", "BRDR", "INDX", "DISP", "NVTX"
+            "STRS", "META", "TABL", "MESH", "XFRM", "BRDR", "INDX", "DISP", "NVTX", "PIVT"
         ]
     );
+    assert_eq!(file.pivots, *common::SAMPLE_PIVOTS);
     assert!(file.sections.iter().all(|s| s.offset % 16 == 0));
 }
 
@@ -241,8 +264,8 @@ fn the_header_alone_gives_the_input_hash() {
     let h = read_fdt_header(&bytes[..96]).unwrap();
     assert_eq!(h.input_hash, sample_meta().input_hash);
     assert_eq!(h.file_size, bytes.len() as u64);
-    assert_eq!((h.version_major, h.version_minor), (1, 0));
-    assert_eq!(h.section_count, 9);
+    assert_eq!((h.version_major, h.version_minor), (1, 1));
+    assert_eq!(h.section_count, 10);
     assert!(read_fdt_header(&bytes[..95]).is_err());
 }
 
@@ -293,4 +316,33 @@ fn writer_refuses_invalid_tables_and_meta() {
             .to_string()
             .contains("twice")
     );
+
+    let pivot = |name: &str, center: [f64; 3], wraps: &[&str]| FdtPivot {
+        name: name.into(),
+        center,
+        wraps: wraps.iter().map(|w| w.to_string()).collect(),
+    };
+    for (pivots, words) in [
+        (vec![pivot("", [0.0; 3], &["face"])], "empty name"),
+        (
+            vec![
+                pivot("P", [0.0; 3], &["face"]),
+                pivot("P", [1.0; 3], &["x"]),
+            ],
+            "listed twice",
+        ),
+        (vec![pivot("P", [0.0; 3], &[])], "at least one node"),
+        (vec![pivot("P", [0.0; 3], &[""])], "each with a name"),
+        (
+            vec![pivot("P", [f64::NAN, 0.0, 0.0], &["face"])],
+            "not finite",
+        ),
+    ] {
+        let meta = FdtMeta {
+            pivots: &pivots,
+            ..FdtMeta::default()
+        };
+        let e = write_fdt(&sample_tables(), &meta).unwrap_err().to_string();
+        assert!(e.contains(words), "{e}");
+    }
 }

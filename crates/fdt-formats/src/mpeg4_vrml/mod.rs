@@ -25,7 +25,7 @@ mod reader;
 mod writer;
 
 pub use protos::VRML97_PROTOS;
-pub use reader::{Mpeg4Document, read, read_document};
+pub use reader::{Mpeg4Document, model_name, read, read_document};
 
 use crate::model::OutputModel;
 

@@ -51,6 +51,20 @@ pub fn read(
     read_document(text, file, sources).map(|d| (d.scene, d.tables, d.diagnostics))
 }
 
+/// The model's name as the writer's opening comment gives it (`… MPEG-4 face model "name" …`
+/// in the first three lines), if the text has that comment.
+pub fn model_name(text: &str) -> Option<String> {
+    let line = text
+        .lines()
+        .take(3)
+        .find(|l| l.contains("MPEG-4 face model"))?;
+    let q = line.find('"')?;
+    serde_json::Deserializer::from_str(&line[q..])
+        .into_iter::<String>()
+        .next()?
+        .ok()
+}
+
 /// Where a table's target points in the document, before the scene exists.
 enum Pending {
     Mesh {

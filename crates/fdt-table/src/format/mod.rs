@@ -39,7 +39,7 @@ pub const MAGIC: [u8; 8] = [0x89, b'F', b'D', b'T', b'\r', b'\n', 0x1a, b'\n'];
 pub const VERSION_MAJOR: u16 = 1;
 /// The minor version this crate writes. Newer minor versions only add optional sections or
 /// trailing record fields, which this reader skips.
-pub const VERSION_MINOR: u16 = 0;
+pub const VERSION_MINOR: u16 = 1;
 /// Size of the fixed header.
 pub const HEADER_SIZE: usize = 96;
 /// Size of one section table entry.
@@ -69,10 +69,28 @@ pub mod kind {
     pub const XFRM: [u8; 4] = *b"XFRM";
     /// Optional: neutral vertex count of each target mesh.
     pub const NVTX: [u8; 4] = *b"NVTX";
+    /// Optional (since 1.1): the pivot Transforms the compiler inserted into the scene.
+    pub const PIVT: [u8; 4] = *b"PIVT";
+}
+
+/// A Transform the compiler inserted into the scene (the input had none with the right
+/// `center` for an eyeball or head rotation), which the tables' FaceDefTransforms drive.
+///
+/// A player that animates the *input* scene with a `.fdt` inserts these first, in list order,
+/// each directly above the nodes it wraps (a later pivot that wraps the same nodes as an earlier
+/// one ends up inside it); a scene written by fdt-build already has them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FdtPivot {
+    /// DEF name of the Transform: the name the tables' transform targets use.
+    pub name: String,
+    /// Its `center`, in the coordinates of the wrapped nodes' parent.
+    pub center: [f64; 3],
+    /// Names of the nodes it wraps: siblings, in their order under their parent.
+    pub wraps: Vec<String>,
 }
 
 /// What the caller stores in a `.fdt` besides the tables.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct FdtMeta<'a> {
     /// Content hash of the build's inputs (for build caches); written verbatim into the header.
     pub input_hash: [u8; 32],
@@ -84,6 +102,10 @@ pub struct FdtMeta<'a> {
     /// mesh matches. Targets must be distinct; every table index on a listed target must be
     /// below its count. Empty: no `NVTX` section.
     pub vertex_counts: &'a [(&'a str, u32)],
+    /// Optional: the pivot Transforms the compiler inserted (see [`FdtPivot`]). Names must be
+    /// distinct and non-empty, each pivot wraps at least one named node, centres are finite.
+    /// Empty: no `PIVT` section.
+    pub pivots: &'a [FdtPivot],
 }
 
 /// The fixed header of a `.fdt` file, as [`read_fdt_header`] returns it.
@@ -129,6 +151,28 @@ pub struct FdtFile {
     pub tool_version: String,
     /// Neutral vertex counts of target meshes, if the file has them.
     pub vertex_counts: Vec<(String, u32)>,
+    /// Pivot Transforms the compiler inserted into the scene, if the file lists them.
+    pub pivots: Vec<FdtPivot>,
     /// The tables.
     pub tables: FaceDefTables,
+}
+
+impl FdtFile {
+    /// Writes the file back: the same tables, name, tool, input hash, vertex counts and pivots.
+    /// For a file this crate wrote, the bytes are those read ([`write_fdt`] is canonical).
+    pub fn write_back(&self) -> Result<Vec<u8>, FdtError> {
+        let counts: Vec<(&str, u32)> = self
+            .vertex_counts
+            .iter()
+            .map(|(n, c)| (n.as_str(), *c))
+            .collect();
+        let meta = FdtMeta {
+            input_hash: self.header.input_hash,
+            tool_version: &self.tool_version,
+            model_name: &self.model_name,
+            vertex_counts: &counts,
+            pivots: &self.pivots,
+        };
+        write_fdt(&self.tables, &meta)
+    }
 }

@@ -7,9 +7,9 @@
 
 use std::collections::BTreeMap;
 
-use super::write::{MESH_RECORD, NVTX_RECORD, TABL_RECORD, XFRM_RECORD};
+use super::write::{MESH_RECORD, NVTX_RECORD, PIVT_RECORD, TABL_RECORD, XFRM_RECORD};
 use super::{
-    FLAG_REQUIRED, FdtError, FdtFile, FdtHeader, HEADER_SIZE, MAGIC, SECTION_ENTRY_SIZE,
+    FLAG_REQUIRED, FdtError, FdtFile, FdtHeader, FdtPivot, HEADER_SIZE, MAGIC, SECTION_ENTRY_SIZE,
     SectionInfo, VERSION_MAJOR, kind,
 };
 use crate::ir::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField};
@@ -122,12 +122,17 @@ pub fn read_fdt(bytes: &[u8]) -> Result<FdtFile, FdtError> {
         Some(s) => vertex_counts(s, &strings, &tables, &mut budget)?,
         None => Vec::new(),
     };
+    let pivots = match &known.pivt {
+        Some(s) => pivots(s, &strings, &mut budget)?,
+        None => Vec::new(),
+    };
     Ok(FdtFile {
         header,
         sections,
         model_name,
         tool_version,
         vertex_counts,
+        pivots,
         tables,
     })
 }
@@ -290,6 +295,7 @@ struct Known<'a> {
     indx: Sec<'a>,
     disp: Sec<'a>,
     nvtx: Option<Sec<'a>>,
+    pivt: Option<Sec<'a>>,
 }
 
 fn find_sections<'a>(bytes: &'a [u8], sections: &[SectionInfo]) -> Result<Known<'a>, FdtError> {
@@ -318,7 +324,7 @@ fn find_sections<'a>(bytes: &'a [u8], sections: &[SectionInfo]) -> Result<Known<
                 computed,
             });
         }
-        let is_known = REQUIRED.contains(&s.kind) || s.kind == kind::NVTX;
+        let is_known = REQUIRED.contains(&s.kind) || [kind::NVTX, kind::PIVT].contains(&s.kind);
         if !is_known {
             if s.flags & FLAG_REQUIRED != 0 {
                 return Err(FdtError::corrupt(
@@ -360,6 +366,7 @@ fn find_sections<'a>(bytes: &'a [u8], sections: &[SectionInfo]) -> Result<Known<
         indx: take(kind::INDX)?,
         disp: take(kind::DISP)?,
         nvtx: found.remove(&kind::NVTX),
+        pivt: found.remove(&kind::PIVT),
     })
 }
 
@@ -722,6 +729,60 @@ fn vertex_counts(
                         table.fap_id, mesh.target
                     ),
                 ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The `PIVT` section: one record per (pivot, wrapped node), a pivot's records consecutive and
+/// sharing its centre.
+fn pivots(
+    sec: &Sec<'_>,
+    strings: &Strings<'_>,
+    budget: &mut Budget,
+) -> Result<Vec<FdtPivot>, FdtError> {
+    let (size, records) = sec.records(PIVT_RECORD)?;
+    let mut out: Vec<FdtPivot> = Vec::new();
+    for (i, r) in records.enumerate() {
+        let at = 8 + i * size;
+        let name = strings.get(sec, at, le32(r, 0), budget)?;
+        let wraps = strings.get(sec, at + 4, le32(r, 4), budget)?;
+        let center = [0, 1, 2].map(|k| f64::from_bits(le64(r, 8 + 8 * k)));
+        if name.is_empty() || wraps.is_empty() {
+            return Err(sec.err(at, "a pivot or the node it wraps has an empty name"));
+        }
+        if center.iter().any(|c| !c.is_finite()) {
+            return Err(sec.err(
+                at + 8,
+                format!("pivot {name:?} has a centre that is not finite"),
+            ));
+        }
+        match out.last_mut() {
+            Some(last) if last.name == name => {
+                if last.center != center {
+                    return Err(sec.err(
+                        at + 8,
+                        format!("the records of pivot {name:?} give it two different centres"),
+                    ));
+                }
+                if last.wraps.contains(&wraps) {
+                    return Err(sec.err(at + 4, format!("pivot {name:?} wraps {wraps:?} twice")));
+                }
+                last.wraps.push(wraps);
+            }
+            _ => {
+                if out.iter().any(|p| p.name == name) {
+                    return Err(sec.err(
+                        at,
+                        format!("the records of pivot {name:?} are not consecutive"),
+                    ));
+                }
+                out.push(FdtPivot {
+                    name,
+                    center,
+                    wraps: vec![wraps],
+                });
             }
         }
     }

@@ -14,6 +14,7 @@ pub(super) const TABL_RECORD: usize = 24;
 pub(super) const MESH_RECORD: usize = 32;
 pub(super) const XFRM_RECORD: usize = 48;
 pub(super) const NVTX_RECORD: usize = 8;
+pub(super) const PIVT_RECORD: usize = 32;
 
 /// Serialises `tables` and `meta` to the bytes of a `.fdt` file (format in `docs/fdt-format.md`).
 ///
@@ -37,6 +38,8 @@ pub fn write_fdt_to<W: Write + Seek>(
 ) -> Result<u64, FdtError> {
     tables.validate()?;
     check_vertex_counts(tables, meta)?;
+    check_pivots(meta)?;
+    let n_pivot_records: usize = meta.pivots.iter().map(|p| p.wraps.len()).sum();
 
     // Pass 1: names and sizes, so that pass 2 writes every byte once, in order.
     let mut strings = Strings::default();
@@ -60,6 +63,12 @@ pub fn write_fdt_to<W: Write + Seek>(
     for (name, _) in meta.vertex_counts {
         strings.id(name)?;
     }
+    for p in meta.pivots {
+        strings.id(&p.name)?;
+        for w in &p.wraps {
+            strings.id(w)?;
+        }
+    }
     // Every count and element offset is a u32 in the file.
     for (what, n) in [
         ("tables", tables.tables.len()),
@@ -69,6 +78,7 @@ pub fn write_fdt_to<W: Write + Seek>(
         ("coordinate indices", n_indices),
         ("displacements", n_disp),
         ("vertex counts", meta.vertex_counts.len()),
+        ("pivot records", n_pivot_records),
     ] {
         to_u32(n, what)?;
     }
@@ -91,6 +101,9 @@ pub fn write_fdt_to<W: Write + Seek>(
     if !meta.vertex_counts.is_empty() {
         layout.push((kind::NVTX, 0, 8 + NVTX_RECORD * meta.vertex_counts.len()));
     }
+    if n_pivot_records > 0 {
+        layout.push((kind::PIVT, 0, 8 + PIVT_RECORD * n_pivot_records));
+    }
     let table_end = HEADER_SIZE + SECTION_ENTRY_SIZE * layout.len();
     let mut ranges = Vec::with_capacity(layout.len());
     let mut at = align(table_end);
@@ -103,7 +116,6 @@ pub fn write_fdt_to<W: Write + Seek>(
     // Pass 2: the sections, in file order, each through a checksumming sink.
     let io = FdtError::from;
     let start = w.stream_position().map_err(io)?;
-    let mut nvtx_bytes = Vec::new();
     let mut sink = Sink::new(w);
     let mut crcs = Vec::with_capacity(layout.len());
     let mut section = |sink: &mut Sink<'_, W>, i: usize, bytes: &[u8]| {
@@ -172,16 +184,32 @@ pub fn write_fdt_to<W: Write + Seek>(
         }
         section(&mut sink, 4, &buf).map_err(io)?;
     }
+    let mut tail: Vec<Vec<u8>> = Vec::new();
     if !meta.vertex_counts.is_empty() {
         // Built now, written after the arrays (the section order of the layout).
-        let mut buf = vec![0u8; layout[8].2];
+        let mut buf = vec![0u8; 8 + NVTX_RECORD * meta.vertex_counts.len()];
         let mut nvtx = Put::new(&mut buf);
         nvtx.u32(meta.vertex_counts.len() as u32)
             .u32(NVTX_RECORD as u32);
         for (name, count) in meta.vertex_counts {
             nvtx.u32(strings.get(name)).u32(*count);
         }
-        nvtx_bytes = buf;
+        tail.push(buf);
+    }
+    if n_pivot_records > 0 {
+        // One record per wrapped node; a pivot's records are consecutive.
+        let mut buf = vec![0u8; 8 + PIVT_RECORD * n_pivot_records];
+        let mut pivt = Put::new(&mut buf);
+        pivt.u32(n_pivot_records as u32).u32(PIVT_RECORD as u32);
+        for p in meta.pivots {
+            for w in &p.wraps {
+                pivt.u32(strings.get(&p.name)).u32(strings.get(w));
+                for c in p.center {
+                    pivt.u64(c.to_bits());
+                }
+            }
+        }
+        tail.push(buf);
     }
     // The arrays, mesh by mesh, through the sink's buffer.
     let meshes = || tables.tables.iter().flat_map(|t| &t.meshes);
@@ -210,9 +238,9 @@ pub fn write_fdt_to<W: Write + Seek>(
         }
     }
     crcs.push(sink.finish());
-    if !meta.vertex_counts.is_empty() {
-        sink.begin(ranges[8].start).map_err(io)?;
-        sink.put(&nvtx_bytes).map_err(io)?;
+    for (i, bytes) in tail.iter().enumerate() {
+        sink.begin(ranges[8 + i].start).map_err(io)?;
+        sink.put(bytes).map_err(io)?;
         crcs.push(sink.finish());
     }
     sink.end(file_size).map_err(io)?;
@@ -369,6 +397,32 @@ fn check_vertex_counts(tables: &FaceDefTables, meta: &FdtMeta<'_>) -> Result<(),
                     table.fap_id, m.target
                 )));
             }
+        }
+    }
+    Ok(())
+}
+
+fn check_pivots(meta: &FdtMeta<'_>) -> Result<(), FdtError> {
+    let bad = |m: String| Err(FdtError::Unwritable(m));
+    let mut names = BTreeMap::new();
+    for p in meta.pivots {
+        if p.name.is_empty() {
+            return bad("a pivot Transform has an empty name".into());
+        }
+        if names.insert(p.name.as_str(), ()).is_some() {
+            return bad(format!("pivot {:?} is listed twice", p.name));
+        }
+        if p.wraps.is_empty() || p.wraps.iter().any(String::is_empty) {
+            return bad(format!(
+                "pivot {:?} must wrap at least one node, each with a name",
+                p.name
+            ));
+        }
+        if p.center.iter().any(|c| !c.is_finite()) {
+            return bad(format!(
+                "pivot {:?} has a centre that is not finite",
+                p.name
+            ));
         }
     }
     Ok(())

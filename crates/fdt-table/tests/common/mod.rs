@@ -41,12 +41,31 @@ pub fn sample_tables() -> FaceDefTables {
 
 pub const SAMPLE_COUNTS: &[(&str, u32)] = &[("face", 468), ("Zähne", 12)];
 
+/// Pivots the compiler would insert: one about the neck around the face and the eye (PIVT
+/// records 0 and 1), one about the eyeball around the eye (record 2).
+pub static SAMPLE_PIVOTS: std::sync::LazyLock<Vec<fdt_table::FdtPivot>> =
+    std::sync::LazyLock::new(|| {
+        vec![
+            fdt_table::FdtPivot {
+                name: "Head_yaw".into(),
+                center: [0.0, -2.0, -4.0],
+                wraps: vec!["face".into(), "LeftEye".into()],
+            },
+            fdt_table::FdtPivot {
+                name: "LeftEye_yaw".into(),
+                center: [3.0, 2.5, 3.425],
+                wraps: vec!["LeftEye".into()],
+            },
+        ]
+    });
+
 pub fn sample_meta() -> FdtMeta<'static> {
     FdtMeta {
         input_hash: core::array::from_fn(|i| i as u8),
         tool_version: "fdt-build 0.1.0",
         model_name: "sample-head",
         vertex_counts: SAMPLE_COUNTS,
+        pivots: &SAMPLE_PIVOTS,
     }
 }
 
