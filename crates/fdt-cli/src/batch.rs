@@ -254,7 +254,6 @@ fn build_into(spec: &ModelSpec, session: &mut Session) -> Result<(), Failure> {
     let compiled = crate::compile(&model, &opts);
     for o in &spec.outputs {
         let key = cache::build_key(&hashed, &spec.options, o.format);
-        let bytes = crate::render_output_with_hash(&model, &compiled, o.format, key)?;
         let io = |e: std::io::Error| Failure::Io(format!("cannot write {}: {e}", o.path.display()));
         if let Some(dir) = o.path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(io)?;
@@ -265,8 +264,8 @@ fn build_into(spec: &ModelSpec, session: &mut Session) -> Result<(), Failure> {
         if sidecar.exists() {
             std::fs::remove_file(&sidecar).map_err(io)?;
         }
-        crate::write_atomic(&o.path, &bytes).map_err(io)?;
-        cache::write_record(&o.path, &key, &hashed, &bytes).map_err(io)?;
+        crate::write_output(&model, &compiled, o.format, &o.path, key)?;
+        cache::write_record(&o.path, &key, &hashed).map_err(io)?;
     }
     Ok(())
 }

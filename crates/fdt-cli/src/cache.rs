@@ -70,13 +70,20 @@ pub fn hash_inputs(paths: &[PathBuf]) -> Result<Vec<InputHash>, String> {
         if out.iter().any(|i| &i.path == p) {
             continue;
         }
-        let bytes = std::fs::read(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+        let blake3 = hash_file(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
         out.push(InputHash {
             path: p.clone(),
-            blake3: blake3::hash(&bytes).to_hex().to_string(),
+            blake3,
         });
     }
     Ok(out)
+}
+
+/// Hex BLAKE3 of a file's content, read in pieces (a dense model's files run to gigabytes).
+pub fn hash_file(path: &Path) -> std::io::Result<String> {
+    let mut h = blake3::Hasher::new();
+    h.update_reader(std::fs::File::open(path)?)?;
+    Ok(h.finalize().to_hex().to_string())
 }
 
 /// The build key of one output from its hashed inputs.
@@ -109,19 +116,14 @@ pub fn build_key(inputs: &[InputHash], options: &ModelOptions, format: Format) -
     *h.finalize().as_bytes()
 }
 
-/// Writes the sidecar record of an output whose bytes are `bytes`.
-pub fn write_record(
-    output: &Path,
-    key: &[u8; 32],
-    inputs: &[InputHash],
-    bytes: &[u8],
-) -> std::io::Result<()> {
+/// Writes the sidecar record of an output as it is now on disk (its hash is read from it).
+pub fn write_record(output: &Path, key: &[u8; 32], inputs: &[InputHash]) -> std::io::Result<()> {
     let record = Record {
         schema: "fdt-build/record".to_string(),
         version: RECORD_VERSION,
         tool: crate::TOOL_VERSION.to_string(),
         key: hex(key),
-        output_blake3: blake3::hash(bytes).to_hex().to_string(),
+        output_blake3: hash_file(output)?,
         inputs: inputs.to_vec(),
     };
     let mut text = serde_json::to_string_pretty(&record).map_err(std::io::Error::other)?;
@@ -161,12 +163,13 @@ pub fn is_fresh(
     if hex(&key) != record.key {
         return None;
     }
-    let bytes = std::fs::read(&output.path).ok()?;
-    if blake3::hash(&bytes).to_hex().as_str() != record.output_blake3 {
+    if hash_file(&output.path).ok()? != record.output_blake3 {
         return None;
     }
     if output.format == Format::Fdt {
-        let header = fdt_table::read_fdt_header(&bytes).ok()?;
+        let mut head = [0u8; fdt_table::format::HEADER_SIZE];
+        std::io::Read::read_exact(&mut std::fs::File::open(&output.path).ok()?, &mut head).ok()?;
+        let header = fdt_table::read_fdt_header(&head).ok()?;
         if header.input_hash != key {
             return None;
         }
@@ -233,7 +236,7 @@ mod tests {
         let inputs = hash_inputs(std::slice::from_ref(&input)).unwrap();
         let key = build_key(&inputs, &opts, Format::Json);
         std::fs::write(&out.path, "{}").unwrap();
-        write_record(&out.path, &key, &inputs, b"{}").unwrap();
+        write_record(&out.path, &key, &inputs).unwrap();
         assert!(is_fresh(&out, &opts, &[&input]).is_some());
         // A record of other inputs does not vouch for this model.
         assert!(is_fresh(&out, &opts, &[Path::new("other")]).is_none());
