@@ -1,6 +1,6 @@
 //! Compiled models as inputs: the tables fdt-build wrote, with the scene they animate.
 //!
-//! `play` (and anything else that animates tables without recompiling them) takes:
+//! `play` and `render` take, besides a model with its semantics (compiled on the spot):
 //!
 //! * an MPEG-4 face scene written by fdt-build (`.wrl`, `.bt`, VRML97 with PROTOs): the scene
 //!   and the tables in one file;
@@ -44,6 +44,35 @@ pub fn is_fdt(path: &Path) -> bool {
     match read {
         Ok(()) => head == fdt_table::format::MAGIC,
         Err(_) => Format::from_path(path) == Some(Format::Fdt),
+    }
+}
+
+/// The model named on a command line (`play`, `render`): `model` with its semantics `second`
+/// compiled now (on `threads` workers); a `.fdt` `model` with its scene `second`; or a compiled
+/// scene `model` alone.
+pub fn load_any(
+    session: &mut Session,
+    model: &Path,
+    second: Option<&Path>,
+    threads: Option<usize>,
+) -> Result<CompiledModel, Failure> {
+    match second {
+        Some(scene) if is_fdt(model) => load_fdt_with_scene(session, model, scene),
+        Some(semantics) => {
+            let face = fdt_build::load_model(session, model, semantics)?;
+            let opts = fdt_build::CompileOptions {
+                threads,
+                ..fdt_build::CompileOptions::default()
+            };
+            let compiled = fdt_build::compile(&face, &opts);
+            let scene = fdt_build::output_scene(&face, &compiled)?;
+            Ok(CompiledModel {
+                name: face.name,
+                scene,
+                tables: compiled.tables,
+            })
+        }
+        None => load_compiled(session, model),
     }
 }
 

@@ -26,7 +26,6 @@ use fdt_formats::gltf_out::{interval_weights, target_name};
 use fdt_scene::{MeshId, NodeKind, Scene};
 use fdt_table::{Evaluator, FaceDefTables, FapValues, TransformState};
 
-use crate::compiled::CompiledModel;
 use serde_json::{Value, json};
 
 /// Arguments of `fdt-build play`.
@@ -117,33 +116,9 @@ pub fn load_stream(session: &mut Session, path: &Path) -> Result<fdt_fap::FapStr
     }
 }
 
-/// The model to play: compiled now from a model and its semantics, or read compiled.
-fn playable(session: &mut Session, a: &PlayArgs) -> Result<CompiledModel, Failure> {
-    match &a.second {
-        Some(scene) if crate::compiled::is_fdt(&a.model) => {
-            crate::compiled::load_fdt_with_scene(session, &a.model, scene)
-        }
-        Some(semantics) => {
-            let model = fdt_build::load_model(session, &a.model, semantics)?;
-            let opts = fdt_build::CompileOptions {
-                threads: a.threads,
-                ..fdt_build::CompileOptions::default()
-            };
-            let compiled = fdt_build::compile(&model, &opts);
-            let scene = fdt_build::output_scene(&model, &compiled)?;
-            Ok(CompiledModel {
-                name: model.name,
-                scene,
-                tables: compiled.tables,
-            })
-        }
-        None => crate::compiled::load_compiled(session, &a.model),
-    }
-}
-
 fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
     let stream = load_stream(session, &a.fap)?;
-    let model = playable(session, a)?;
+    let model = crate::compiled::load_any(session, &a.model, a.second.as_deref(), a.threads)?;
     let scene = model.scene;
     let tables = &model.tables;
     let ev = Evaluator::new(tables);

@@ -34,10 +34,12 @@ const VISEMES: [(&str, &str); 14] = [
 /// Arguments of `fdt-build render`.
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
-    /// The face model.
+    /// The face model (with its semantics), a compiled scene, or a .fdt (with its scene).
     pub model: PathBuf,
-    /// The semantics file.
-    pub semantics: PathBuf,
+    /// The semantics file of a model to compile; with a .fdt, the scene it animates; none
+    /// with a compiled scene.
+    #[arg(value_name = "SEMANTICS|SCENE")]
+    pub second: Option<PathBuf>,
     /// Output directory for the pictures.
     #[arg(short, long)]
     pub output: PathBuf,
@@ -113,18 +115,11 @@ fn front_view(scene: &Scene, ev: &Evaluator, size: u32) -> View {
 }
 
 fn render(session: &mut Session, a: &RenderArgs) -> Result<usize, Failure> {
-    let model = fdt_build::load_model(session, &a.model, &a.semantics)?;
-    let opts = fdt_build::CompileOptions {
-        threads: a.threads,
-        ..fdt_build::CompileOptions::default()
-    };
-    let compiled = fdt_build::compile(&model, &opts);
-    let mut scene = model.scene.clone();
-    fdt_model::pivot::insert_pivots(&mut scene, &compiled.added_pivots)
-        .map_err(|e| Failure::Output(e.to_string()))?;
-    let ev = Evaluator::new(&compiled.tables);
+    let model = crate::compiled::load_any(session, &a.model, a.second.as_deref(), a.threads)?;
+    let scene = &model.scene;
+    let ev = Evaluator::new(&model.tables);
     create_dir(&a.output)?;
-    let view = front_view(&scene, &ev, a.size);
+    let view = front_view(scene, &ev, a.size);
 
     let mut shots: Vec<(String, String, FapValues)> =
         vec![("neutral".into(), "NEUTRAL".into(), FapValues::new())];
@@ -157,7 +152,7 @@ fn render(session: &mut Session, a: &RenderArgs) -> Result<usize, Failure> {
     }
     let mut tiles = Vec::new();
     for (file, label, faps) in &shots {
-        let img = render_scene(&posed_scene(&scene, &ev, faps), &view);
+        let img = render_scene(&posed_scene(scene, &ev, faps), &view);
         write_png(&a.output.join(format!("{file}.png")), &img)?;
         tiles.push((img, label.clone()));
     }

@@ -201,3 +201,47 @@ fn what_cannot_be_played_is_refused_with_the_file_to_give() {
     }
     insta::assert_snapshot!(text);
 }
+
+#[test]
+fn render_draws_a_fdt_on_its_scene_as_it_draws_the_source() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    compile_to(&d.join("head.fdt"));
+    let (head, toml) = (repo().join(HEAD), repo().join(HEAD_TOML));
+    for (out, second) in [("a", &toml), ("b", &head)] {
+        let model = if out == "a" {
+            head.clone()
+        } else {
+            d.join("head.fdt")
+        };
+        bin()
+            .args(["render", "-q", "--size", "48", "-o"])
+            .arg(d.join(out))
+            .arg(&model)
+            .arg(second)
+            .assert()
+            .success();
+    }
+    let a = frames_bytes(&d.join("a"));
+    assert_eq!(
+        a.len(),
+        22,
+        "neutral, 6 expressions, 14 visemes and the montage"
+    );
+    assert!(a == frames_bytes(&d.join("b")), "the pictures differ");
+}
+
+fn frames_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect();
+    v.sort();
+    v
+}
