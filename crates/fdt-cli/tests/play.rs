@@ -182,17 +182,20 @@ fn xface_joy_and_anger_play_on_both_heads_without_flips() {
 /// Known gap of `fear` (the bar is 0): triangles turned over, summed over the stream's frames,
 /// per head, so that any regression fails. The stream gives the six lower-lip FAPs (5, 10,
 /// 11, 52, 57, 58) one value down to -870 with the jaw open to 713, and the corner FAPs 12,
-/// 13, 59, 60 one value down to -400: the decoder adds them, and with each FAP's table true
-/// to its own FP (an inner lip FAP alone moves the whole lip, or the lip band folds at -1000)
-/// the outer lip moves about twice the value, which the chin below cannot absorb. No FAP of
-/// those frames folds anything alone. The mid-lip FAPs' t² falloff across the lip and FAP 5's
-/// t^6 falloff towards the outer contour (fap_impl.toml) took the sums from 2075 to 1510
-/// (reference head) and 382 to 25 (small head); joy and anger went to 0.
+/// 13, 59, 60 one value down to -400; the decoder adds them. No FAP of those frames folds
+/// anything alone. Along each lip contour the three FAPs now share the lip as a partition of
+/// unity (`fdt_model::contour_group`: each is 0 at its neighbours' FPs), which took the sums
+/// from 1510 to 950 (reference head) and 25 to 10 (small head); the outer lower-lip FAPs
+/// reaching down to the chin's bottom (fap_impl.toml) took them to 403 and 7. What is left:
+/// across the lip the inner FAPs must drag the outer contour (about 0.77 of their value at
+/// 8.2, or each alone at -1000 folds the lip band), so the six at one value move the outer lip
+/// about 1.8 times the value and the chin below folds; and the corner FAPs add to the lip FAPs
+/// near the corners.
 #[test]
 fn xface_fear_folds_at_most_the_known_triangles() {
     for (label, m, known) in [
-        ("reference head", reference(), 1510),
-        ("small head", small(), 25),
+        ("reference head", reference(), 403),
+        ("small head", small(), 7),
     ] {
         let per = flips_per_frame(m, "fear");
         let total: usize = per.iter().sum();

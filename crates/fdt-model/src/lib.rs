@@ -43,6 +43,7 @@
 
 pub mod compile;
 pub mod context;
+pub mod contour_group;
 pub mod fold;
 pub mod high_level;
 pub mod metrics;

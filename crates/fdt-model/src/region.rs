@@ -441,7 +441,8 @@ fn build_bounded(
         flood(&mut reached, &mut queue);
     }
 
-    let field = WeightField::new(ctx, entry, &poly, fp_face, seam.as_ref());
+    let field = WeightField::new(ctx, entry, &poly, fp_face, seam.as_ref())
+        .with_share(crate::contour_group::share(ctx, fap, entry));
     let mut vertices = Vec::with_capacity(reached.len());
     for (m, v) in reached {
         let Some(g) = ctx.mesh(m) else { continue };

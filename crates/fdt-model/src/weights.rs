@@ -15,6 +15,7 @@
 //!   to the region bound.
 
 use crate::context::Context;
+use crate::contour_group::Share;
 use crate::region::Chain;
 use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::{Attenuation, FapImpl, Side, WeightFn};
@@ -103,6 +104,7 @@ pub struct WeightField<'p> {
     unit: f64,
     seam: Option<(f64, f64, Side)>,
     brow: Option<([f64; 3], f64)>,
+    share: Option<Share>,
 }
 
 impl<'p> WeightField<'p> {
@@ -148,7 +150,15 @@ impl<'p> WeightField<'p> {
                     (lo, hi, *s)
                 }),
             brow,
+            share: None,
         }
+    }
+
+    /// The field with the FAP's share along its contour group ([`crate::contour_group`]): where
+    /// the share is defined it replaces the x term, so neighbouring members sum to 1.
+    pub fn with_share(mut self, share: Option<Share>) -> WeightField<'p> {
+        self.share = share;
+        self
     }
 
     fn falloff(&self, t: f64, a: f64) -> f64 {
@@ -195,8 +205,13 @@ impl<'p> WeightField<'p> {
         }
         let p = q.truncate();
         let a = self.attenuation();
-        let (tx, sx) = self.t_along(p, 0, self.fp.x);
-        let wx = self.falloff(tx, if sx > 0.0 { a.left } else { a.right });
+        let wx = match self.share.and_then(|s| s.at(p.x)) {
+            Some(h) => h,
+            None => {
+                let (tx, sx) = self.t_along(p, 0, self.fp.x);
+                self.falloff(tx, if sx > 0.0 { a.left } else { a.right })
+            }
+        };
 
         let wy = if let Some((c, half)) = self.brow {
             let yc = c[0] + c[1] * p.x + c[2] * p.x * p.x;

@@ -87,6 +87,12 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// inner lip (t^6, fap_impl.toml) so that, with the outer lip FAP 52 that streams send with it,
 /// the lip is not moved twice (the Xface fear stream folded 66 triangle-frames on the small
 /// head with t², 25 now); where the guard lets them fall, more vertices follow the FP's depth.
+/// Loosened for the lips' FAPs given together (the Xface fear stream): the FAPs of a lip
+/// contour now share it as a partition of unity along x (`fdt_model::contour_group`), which
+/// moves the upper outer side FAPs 55/56 a hair off the skin (0.88 -> 0.8818), and the outer
+/// lower lip FAPs reach down to the chin's bottom 2.1 (fap_impl.toml), whose underside faces
+/// down and follows the FP's depth: 52 0.26 -> 0.383 (fear folded 950 triangle-frames on the
+/// reference head before that, 403 after).
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 0.81),
     (5, 0.58),
@@ -105,11 +111,11 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (35, 0.22),
     (36, 0.22),
     (51, 0.56),
-    (52, 0.26),
+    (52, 0.39),
     (53, 0.99),
     (54, 0.99),
-    (55, 0.88),
-    (56, 0.88),
+    (55, 0.885),
+    (56, 0.885),
     (57, 0.70),
     (58, 0.70),
     (59, 1.0),
@@ -122,6 +128,8 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
     let ctx = common::mediapipe_ctx();
     let ev = Evaluator::new(&c.tables);
     let model = common::mediapipe();
+    // Every FAP over its bound, so that one run shows them all.
+    let mut over = Vec::new();
     for &n in SKIN_FAPS {
         let e = model.fap_table.get(n).unwrap();
         if e.kind != MoveKind::Slide {
@@ -134,12 +142,14 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
         for f in metrics::test_amplitudes(e.range) {
             let after = metrics::deform(&ctx, &ev, &single(n, f));
             let worst = metrics::surface_departure(&ctx, &after, f * ctx.unit(e));
-            assert!(
-                worst <= bound,
-                "FAP {n} at {f}: a vertex is {worst} of the displacement off the skin (bound {bound})"
-            );
+            if worst > bound {
+                over.push(format!(
+                    "FAP {n} at {f}: a vertex is {worst} of the displacement off the skin (bound {bound})"
+                ));
+            }
         }
     }
+    assert!(over.is_empty(), "{}", over.join("\n"));
 }
 
 #[test]
