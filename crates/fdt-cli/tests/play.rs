@@ -179,23 +179,24 @@ fn xface_joy_and_anger_play_on_both_heads_without_flips() {
     }
 }
 
-/// Known gap of `fear` (the bar is 0): triangles turned over, summed over the stream's frames,
-/// per head, so that any regression fails. The stream gives the six lower-lip FAPs (5, 10,
-/// 11, 52, 57, 58) one value down to -870 with the jaw open to 713, and the corner FAPs 12,
-/// 13, 59, 60 one value down to -400; the decoder adds them. No FAP of those frames folds
-/// anything alone. Along each lip contour the three FAPs now share the lip as a partition of
-/// unity (`fdt_model::contour_group`: each is 0 at its neighbours' FPs), which took the sums
-/// from 1510 to 950 (reference head) and 25 to 10 (small head); the outer lower-lip FAPs
-/// reaching down to the chin's bottom (fap_impl.toml) took them to 403 and 7. What is left:
-/// across the lip the inner FAPs must drag the outer contour (about 0.77 of their value at
-/// 8.2, or each alone at -1000 folds the lip band), so the six at one value move the outer lip
-/// about 1.8 times the value and the chin below folds; and the corner FAPs add to the lip FAPs
-/// near the corners.
+/// Known gap of `fear` on the reference head (the bar is 0; the small head now meets it):
+/// triangles turned over, summed over the stream's frames, per head, so that any regression
+/// fails. The stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one value down to
+/// -870 with the jaw open to 713, and the corner FAPs 12, 13, 59, 60 one value down to -400;
+/// the decoder adds them. No FAP of those frames folds anything alone. Along each lip contour
+/// the FAPs (mid, sides, corners) now share the lip as a partition of unity
+/// (`fdt_model::contour_group`: each is 0 at its neighbours' FPs): 1510 -> 950 (reference
+/// head) and 25 -> 10 (small head) without the corners, 403 -> 187 and 7 -> 0 with them; the
+/// outer lower-lip FAPs reaching down to the chin's bottom (fap_impl.toml) took 950 -> 403 and
+/// 10 -> 7. What is left, on the skin just below the outer lower lip: across the lip the inner
+/// FAPs must drag the outer contour (FAP 5 about 0.77 of its value at 8.2 on the reference
+/// head, or it alone at -1000 folds the 1.1-unit lip band), so the six at one value move the
+/// outer lip about 1.8 times the value, and the open jaw adds to it.
 #[test]
 fn xface_fear_folds_at_most_the_known_triangles() {
     for (label, m, known) in [
-        ("reference head", reference(), 403),
-        ("small head", small(), 7),
+        ("reference head", reference(), 187),
+        ("small head", small(), 0),
     ] {
         let per = flips_per_frame(m, "fear");
         let total: usize = per.iter().sum();
@@ -206,10 +207,10 @@ fn xface_fear_folds_at_most_the_known_triangles() {
     }
 }
 
-// The whole zero-flip bar, fear included: see `xface_fear_folds_at_most_the_known_triangles`.
-// Run with `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs.
+// The whole zero-flip bar, fear included: the small head meets it; the reference head still
+// folds in fear (see `xface_fear_folds_at_most_the_known_triangles`). Run with
+// `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs.
 #[test]
-#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) fold skin below the lip (modelers issue open)"]
 fn xface_streams_play_on_the_small_head_without_flips() {
     for s in STREAMS {
         check_frames(small(), s, true);
@@ -217,7 +218,7 @@ fn xface_streams_play_on_the_small_head_without_flips() {
 }
 
 #[test]
-#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) fold skin below the lip (modelers issue open)"]
+#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) move the outer lower lip about 1.8 times the value and fold the skin below it (modelers issue open)"]
 fn xface_streams_play_on_the_reference_head_without_flips() {
     for s in STREAMS {
         check_frames(reference(), s, true);

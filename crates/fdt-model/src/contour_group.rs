@@ -1,20 +1,25 @@
 //! Contour groups: the slide FAPs that share one lip contour, and their shares along it.
 //!
 //! The lip FAPs come in threes along each contour (mid, left, right: 5, 10, 11 on the lower
-//! inner lip, 52, 57, 58 on the lower outer lip, and the same above), and streams send the
-//! three with one value (the Xface fear stream gives all six lower-lip FAPs −870). The decoder
-//! adds their tables, so where each FAP's weights overlap its neighbours' the lip moves by more
-//! than the value. Along the contour the group therefore shares the lip as a partition of
-//! unity: between two neighbouring FPs of the group, the weight of one falls from 1 to 0 as
-//! the other's rises from 0 to 1 (smoothstep hats in the frontal x), so the three at one value
-//! move the lip as one piece by that value, each FAP alone still moves its own FP fully, and no
-//! FAP moves a neighbour's FP. Beyond the group's outermost FP (towards the mouth corner, which
-//! the corner FAPs move) a member keeps its own falloff.
+//! inner lip, 52, 57, 58 on the lower outer lip, and the same above), with the corner FAPs
+//! (12, 13 inner, 59, 60 outer) at its ends, and streams send them together (the Xface fear
+//! stream gives the six lower-lip FAPs −870 and the corners −400). The decoder adds their
+//! tables, so where each FAP's weights overlap its neighbours' the lip moves by more than the
+//! value. Along the contour the group therefore shares the lip as a partition of unity: between
+//! two neighbouring FPs of the group, the weight of one falls from 1 to 0 as the other's rises
+//! from 0 to 1 (smoothstep hats in the frontal x), so the group at one value moves the lip as
+//! one piece by that value, each FAP alone still moves its own FP fully, and no FAP moves a
+//! neighbour's FP. Beyond the group's outermost FP (a corner FAP towards the cheek, a side FAP
+//! of a group without corners) a member keeps its own falloff.
 //!
-//! A group is found from the table, not named in it: the slides with the same seam (contour,
-//! side and reach), axis, sign and unit. Only regions with a seam form groups.
+//! A group is the slides whose FPs lie on one lip contour of the standard ([`LIP_CONTOURS`])
+//! and that move them alike: the same axis, sense and unit. The corner FAPs raise their FPs
+//! and the upper lip FAPs lower theirs, so the corners join the lower lips' groups only.
+//! Across the lip (inner contour to outer) the shares do not apply: each inner FAP alone at
+//! its range end must drag the outer contour along, or the lip band between them folds.
 
 use crate::context::Context;
+use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::{FapImpl, MoveKind};
 
 /// Where a group member's share along its contour is 1 and where it reaches 0.
@@ -52,28 +57,47 @@ impl Share {
     }
 }
 
-/// True when `a` and `b` are slides of one contour group.
-fn same_group(a: &FapImpl, b: &FapImpl) -> bool {
-    let seam = |e: &FapImpl| e.region.as_ref().and_then(|r| r.seam.clone());
+/// The lip contours of the standard's feature points, corner to corner: the inner lip (2.x)
+/// and the outer lip (8.x), lower and upper (`feature_points.tsv`).
+pub const LIP_CONTOURS: [[(u8, u8); 5]; 4] = [
+    [(2, 5), (2, 9), (2, 3), (2, 8), (2, 4)],
+    [(2, 5), (2, 7), (2, 2), (2, 6), (2, 4)],
+    [(8, 4), (8, 8), (8, 2), (8, 7), (8, 3)],
+    [(8, 4), (8, 6), (8, 1), (8, 5), (8, 3)],
+];
+
+/// True when `a` and `b` move their FPs alike: slides along one axis, same sense and unit.
+fn alike(a: &FapImpl, b: &FapImpl) -> bool {
     a.kind == MoveKind::Slide
         && b.kind == MoveKind::Slide
         && a.axis == b.axis
         && a.sign == b.sign
         && a.fapu == b.fapu
-        && seam(a).is_some()
-        && seam(a) == seam(b)
 }
 
-/// The FAPs of `fap`'s contour group (itself included, in FAP order) whose FP the model has;
-/// empty when the FAP belongs to no group of two or more.
+/// The FAPs of `fap`'s contour group (itself included, in FAP order): the slides that move
+/// their FPs alike ([`alike`]) whose FPs lie on a lip contour with `fap`'s FP, and whose FP
+/// the model has. Empty when the FAP belongs to no group of two or more.
 pub fn members(ctx: &Context, fap: u8, entry: &FapImpl) -> Vec<u8> {
+    let Some(own) = entry.fp.filter(|_| entry.kind == MoveKind::Slide) else {
+        return Vec::new();
+    };
+    let on = |f: FpId| {
+        LIP_CONTOURS
+            .iter()
+            .filter(|c| c.contains(&(own.group, own.index)))
+            .any(|c| c.contains(&(f.group, f.index)))
+    };
     let found: Vec<u8> = ctx
         .model
         .fap_table
         .faps
         .iter()
         .filter(|(n, e)| {
-            **n == fap || (same_group(entry, e) && e.fp.is_some_and(|f| ctx.fp(f).is_some()))
+            **n == fap
+                || (alike(entry, e)
+                    && e.fp
+                        .is_some_and(|f| f != own && on(f) && ctx.fp(f).is_some()))
         })
         .map(|(n, _)| *n)
         .collect();

@@ -1,0 +1,136 @@
+//! Lip contour groups (`fdt_model::contour_group`): the slides of one lip contour (mid, sides
+//! and corners) share the lip as a partition of unity along x, so that a stream that sends
+//! them with one value (Xface fear: the lower lip's FAPs at -870) moves every FP of the
+//! contour by that value, on the three models.
+
+mod common;
+
+use fdt_model::{CompileOptions, Context, compile, contour_group, metrics, region};
+use fdt_semantics::FaceModel;
+use fdt_table::{Evaluator, FapValues};
+
+fn small_head() -> FaceModel {
+    let root = common::repo();
+    let mut sources = fdt_diag::SourceMap::new();
+    let (scene, _) =
+        fdt_scene::load::load(&root.join("tests/heads/small-head.wrl"), &mut sources).unwrap();
+    let (sem, _) =
+        fdt_semantics::load_semantics(&root.join("tests/heads/small-head.toml"), &mut sources)
+            .unwrap();
+    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
+}
+
+fn models() -> Vec<(&'static str, FaceModel)> {
+    vec![
+        (
+            "reference-head",
+            common::load_model("reference-head", "reference-head.wrl"),
+        ),
+        ("small-head", small_head()),
+        (
+            "mediapipe-face",
+            common::load_model("mediapipe-face", "mediapipe-face.obj"),
+        ),
+    ]
+}
+
+/// The groups along each contour: the inner and outer lower lip with their corners, the upper
+/// lips without them (the corner FAPs raise, the upper lip FAPs lower: opposite senses).
+const GROUPS: [&[u8]; 4] = [
+    &[5, 10, 11, 12, 13],
+    &[52, 57, 58, 59, 60],
+    &[4, 8, 9],
+    &[51, 55, 56],
+];
+
+#[test]
+fn groups_are_the_alike_slides_of_a_lip_contour() {
+    let m = common::load_model("reference-head", "reference-head.wrl");
+    let ctx = Context::new(&m);
+    for group in GROUPS {
+        for &n in group {
+            let e = m.fap_table.get(n).unwrap();
+            assert_eq!(
+                contour_group::members(&ctx, n, e),
+                group.to_vec(),
+                "FAP {n}"
+            );
+        }
+    }
+    // The corner stretches move along x, the jaw rotates: no group.
+    for n in [3, 6, 7, 53, 54] {
+        let e = m.fap_table.get(n).unwrap();
+        assert!(contour_group::members(&ctx, n, e).is_empty(), "FAP {n}");
+    }
+}
+
+/// No FAP of a group moves a neighbour's FP: its weight there is 0 (the region leaves the
+/// vertex out).
+#[test]
+fn no_member_moves_another_members_fp() {
+    for (name, m) in models() {
+        let ctx = Context::new(&m);
+        for group in GROUPS {
+            for &k in group {
+                let e = m.fap_table.get(k).unwrap();
+                let Ok(r) = region::build(&ctx, k, e) else {
+                    continue;
+                };
+                for &j in group.iter().filter(|j| **j != k) {
+                    let fj = m.fap_table.get(j).unwrap().fp.unwrap();
+                    if fj == e.fp.unwrap() {
+                        continue;
+                    }
+                    let Some((mesh, v)) = ctx.fp_vertex(fj, &[r.fp_vertex.0]) else {
+                        continue;
+                    };
+                    let w = r
+                        .vertices
+                        .iter()
+                        .find(|x| x.mesh == mesh && x.vertex == v)
+                        .map_or(0.0, |x| x.weight);
+                    assert_eq!(w, 0.0, "{name}: FAP {k} at FP {fj} (of FAP {j})");
+                }
+            }
+        }
+    }
+}
+
+/// A contour's group at one value moves each of its FPs by that value along the axis (1 %),
+/// as each FAP alone does: the group moves the contour as one piece.
+#[test]
+fn a_group_at_one_value_moves_each_fp_by_the_value() {
+    for (name, m) in models() {
+        let c = compile(
+            &m,
+            &CompileOptions {
+                high_level: false,
+                ..CompileOptions::default()
+            },
+        );
+        let ctx = Context::new(&m);
+        let ev = Evaluator::new(&c.tables);
+        for group in GROUPS {
+            for f in [-300.0, 200.0] {
+                let mut v = FapValues::new();
+                for &n in group {
+                    v.set(n, f);
+                }
+                let after = metrics::deform(&ctx, &ev, &v);
+                for &n in group {
+                    let e = m.fap_table.get(n).unwrap();
+                    let meshes = region::object_meshes(&ctx, e).unwrap();
+                    let (mesh, vx) = ctx.fp_vertex(e.fp.unwrap(), &meshes).unwrap();
+                    let g = ctx.mesh(mesh).unwrap();
+                    let d = after[mesh.0 as usize][vx as usize] - g.world[vx as usize];
+                    let want = f * ctx.unit(e);
+                    let got = d.dot(ctx.direction_world(e));
+                    assert!(
+                        (got - want).abs() <= 0.01 * want.abs(),
+                        "{name}: FAPs {group:?} at {f}: FP of FAP {n} moves {got}, its own FAP {want}"
+                    );
+                }
+            }
+        }
+    }
+}
