@@ -1,19 +1,17 @@
-//! The neutral surface of a mesh in face coordinates, with a BVH (`obvhs`) for localisation.
+//! The neutral surface of a mesh in face coordinates, with the search structures the modelers
+//! query it through.
 //!
 //! Sliding keeps a point on the skin by moving it in the face's frontal plane (x, y) and finding
 //! the free coordinate z on the surface: the vertical line (along the face's z) through (x, y)
-//! meets some triangles; the one nearest to where the point was is where it goes. The BVH prunes
-//! the triangles (its boxes are padded, so the f32 boxes never cut off an f64 query); the tests
-//! themselves are exact, in f64. Vertical lines, the query every slide makes at every border for
-//! every vertex, go to a uniform grid over the frontal plane instead (one cell lookup, in f64):
-//! it finds the same triangles as the BVH would, in the same order.
+//! meets some triangles; the one nearest to where the point was is where it goes. Vertical
+//! lines, the query every slide makes at every border for every vertex, go to a uniform grid
+//! over the frontal plane (one cell lookup, in f64). Nearest points (a vertex put back on the
+//! skin, its distance from it) go to a tree of nodes bounded by a box, a sphere and a slab along
+//! their mean normal ([`NearTree`]): a query visits about the same number of nodes at any mesh
+//! density. Every test is exact, in f64; the structures only prune, so the answers are those of
+//! a test of every triangle.
 
-use glam::{DVec2, DVec3, Vec3A};
-use obvhs::aabb::Aabb;
-use obvhs::bvh2::Bvh2;
-use obvhs::bvh2::builder::build_bvh2;
-use obvhs::{Boundable, BvhBuildParams};
-use std::time::Duration;
+use glam::{DVec2, DVec3};
 
 /// Where a vertical line meets the surface.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,16 +22,7 @@ pub struct Hit {
     pub z: f64,
 }
 
-#[derive(Clone, Copy)]
-struct Boxed(Aabb);
-
-impl Boundable for Boxed {
-    fn aabb(&self) -> Aabb {
-        self.0
-    }
-}
-
-/// A triangulated surface in face coordinates with a BVH over its triangles.
+/// A triangulated surface in face coordinates with its search structures.
 pub struct Surface {
     /// Vertex positions (face coordinates).
     pub positions: Vec<DVec3>,
@@ -41,8 +30,10 @@ pub struct Surface {
     pub triangles: Vec<[u32; 3]>,
     /// |n·z| of each triangle's unit normal: 1 facing the viewer, 0 seen edge-on.
     pub facing: Vec<f64>,
-    bvh: Option<Bvh2>,
     grid: Grid,
+    near: NearTree,
+    /// 10⁻⁵ of the extent: the margin of the grid's and [`Surface::triangles_in_box`]'s boxes.
+    pad: f64,
 }
 
 /// Triangles by the cells of a uniform grid over the frontal plane (x, y) that their padded
@@ -147,6 +138,155 @@ impl Grid {
     }
 }
 
+/// Most triangles in a leaf of the [`NearTree`].
+const NEAR_LEAF: usize = 4;
+
+/// A bounding-volume tree over the triangles for nearest-point queries, in f64.
+///
+/// Each node bounds its triangles three ways: a box, a sphere, and a slab along the node's mean
+/// normal. A point off a nearly flat patch of skin at distance d is nearer than d to the boxes
+/// of every triangle within about √(d·h) of its foot (h the edge length: a box stands off a
+/// tilted facet by about h), so with boxes alone the leaves a query visits grow with the
+/// density, and the compile's cost with V^1.5. The slab bounds the distance along the normal
+/// and the sphere the distance across it, so a node away from the foot is pruned whatever the
+/// density: the bound is `√(slab² + (across − radius)²)`, exact for a flat patch.
+#[derive(Debug, Default)]
+struct NearTree {
+    nodes: Vec<NearNode>,
+    /// Triangle indices, each leaf's a contiguous run.
+    order: Vec<u32>,
+}
+
+/// One node of a [`NearTree`]: a leaf (`count` triangles of `order` from `first`) or an inner
+/// node (children `first` and `first + 1`).
+#[derive(Debug, Clone, Copy, Default)]
+struct NearNode {
+    lo: DVec3,
+    hi: DVec3,
+    centre: DVec3,
+    radius: f64,
+    /// Unit mean normal, or zero where the triangles' normals cancel (then the slab is 0..0).
+    normal: DVec3,
+    slab: [f64; 2],
+    first: u32,
+    count: u32,
+    leaf: bool,
+}
+
+impl NearNode {
+    /// A lower bound of the distance from `p` to every triangle below this node.
+    fn lower_bound(&self, p: DVec3) -> f64 {
+        let boxed = (self.lo - p).max(p - self.hi).max(DVec3::ZERO).length();
+        let h = self.normal.dot(p);
+        let along = (self.slab[0] - h).max(h - self.slab[1]).max(0.0);
+        let r = p - self.centre;
+        let across = ((r - self.normal * self.normal.dot(r)).length() - self.radius).max(0.0);
+        boxed.max((along * along + across * across).sqrt())
+    }
+}
+
+impl NearTree {
+    /// Builds the tree over the triangles whose corners are finite (no other triangle can be
+    /// nearest: its distance is not a number). `pad` widens every bound against rounding.
+    fn new(positions: &[DVec3], triangles: &[[u32; 3]], pad: f64) -> NearTree {
+        let mut order: Vec<u32> = (0..triangles.len() as u32)
+            .filter(|&t| {
+                triangles[t as usize]
+                    .iter()
+                    .all(|&v| positions.get(v as usize).is_some_and(|p| p.is_finite()))
+            })
+            .collect();
+        if order.is_empty() {
+            return NearTree::default();
+        }
+        let corners = |t: u32| triangles[t as usize].map(|v| positions[v as usize]);
+        let centroid: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions.get(v as usize).copied().unwrap_or_default());
+                (a + b + c) / 3.0
+            })
+            .collect();
+        // Area-weighted normals: their sum over a node is its mean normal.
+        let area_normal: Vec<DVec3> = triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| positions.get(v as usize).copied().unwrap_or_default());
+                (b - a).cross(c - a)
+            })
+            .collect();
+        let mut nodes = vec![NearNode::default()];
+        // (slot, from, to): node `slot` covers `order[from..to]`.
+        let mut work = vec![(0usize, 0usize, order.len())];
+        while let Some((slot, from, to)) = work.pop() {
+            let run = &mut order[from..to];
+            let mut lo = DVec3::splat(f64::INFINITY);
+            let mut hi = DVec3::splat(f64::NEG_INFINITY);
+            let mut sum = DVec3::ZERO;
+            let (mut clo, mut chi) = (lo, hi);
+            for &t in run.iter() {
+                for c in corners(t) {
+                    lo = lo.min(c);
+                    hi = hi.max(c);
+                }
+                sum += area_normal[t as usize];
+                clo = clo.min(centroid[t as usize]);
+                chi = chi.max(centroid[t as usize]);
+            }
+            let normal = sum.normalize_or_zero();
+            let centre = (lo + hi) * 0.5;
+            let mut slab = [f64::INFINITY, f64::NEG_INFINITY];
+            let mut radius = 0.0f64;
+            for &t in run.iter() {
+                for c in corners(t) {
+                    let h = normal.dot(c);
+                    slab = [slab[0].min(h), slab[1].max(h)];
+                    radius = radius.max(c.distance(centre));
+                }
+            }
+            let mut node = NearNode {
+                lo: lo - DVec3::splat(pad),
+                hi: hi + DVec3::splat(pad),
+                centre,
+                radius: radius + pad,
+                normal,
+                slab: [slab[0] - pad, slab[1] + pad],
+                first: from as u32,
+                count: (to - from) as u32,
+                leaf: true,
+            };
+            if to - from > NEAR_LEAF {
+                // Median split along the longest side of the centroids' box (ties by index,
+                // so the tree is the same on every run).
+                let size = chi - clo;
+                let axis = if size.x >= size.y && size.x >= size.z {
+                    0
+                } else if size.y >= size.z {
+                    1
+                } else {
+                    2
+                };
+                let mid = (to - from) / 2;
+                run.select_nth_unstable_by(mid, |a, b| {
+                    centroid[*a as usize][axis]
+                        .total_cmp(&centroid[*b as usize][axis])
+                        .then(a.cmp(b))
+                });
+                let first = nodes.len();
+                nodes.push(NearNode::default());
+                nodes.push(NearNode::default());
+                node.first = first as u32;
+                node.count = 0;
+                node.leaf = false;
+                work.push((first, from, from + mid));
+                work.push((first + 1, from + mid, to));
+            }
+            nodes[slot] = node;
+        }
+        NearTree { nodes, order }
+    }
+}
+
 impl std::fmt::Debug for Surface {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("Surface")
@@ -162,7 +302,7 @@ fn cross2(a: DVec2, b: DVec2, c: DVec2) -> f64 {
 }
 
 impl Surface {
-    /// Builds the surface and its BVH (indices must be valid).
+    /// Builds the surface and its search structures (indices must be valid).
     pub fn new(positions: &[DVec3], triangles: &[[u32; 3]]) -> Surface {
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -176,29 +316,6 @@ impl Surface {
         } else {
             1e-6
         };
-        let boxes: Vec<Boxed> = triangles
-            .iter()
-            .map(|t| {
-                let (a, b, c) = (
-                    positions[t[0] as usize],
-                    positions[t[1] as usize],
-                    positions[t[2] as usize],
-                );
-                let mn = a.min(b).min(c) - DVec3::splat(pad);
-                let mx = a.max(b).max(c) + DVec3::splat(pad);
-                Boxed(Aabb::new(
-                    Vec3A::new(mn.x as f32, mn.y as f32, mn.z as f32),
-                    Vec3A::new(mx.x as f32, mx.y as f32, mx.z as f32),
-                ))
-            })
-            .collect();
-        let bvh = (!boxes.is_empty()).then(|| {
-            build_bvh2(
-                &boxes,
-                BvhBuildParams::fast_build(),
-                &mut Duration::default(),
-            )
-        });
         let facing = triangles
             .iter()
             .map(|t| {
@@ -207,12 +324,22 @@ impl Surface {
             })
             .collect();
         let grid = Grid::new(positions, triangles, pad);
+        // Rounding of the bounds: far below any distance the modelers compare.
+        let magnitude = lo.abs().max(hi.abs()).max_element();
+        let near_pad = 1e-9
+            * if magnitude.is_finite() {
+                magnitude.max(extent)
+            } else {
+                1.0
+            };
+        let near = NearTree::new(positions, triangles, near_pad.max(f64::MIN_POSITIVE));
         Surface {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
             facing,
-            bvh,
             grid,
+            near,
+            pad,
         }
     }
 
@@ -225,49 +352,47 @@ impl Surface {
         tri.map(|v| self.positions[v as usize])
     }
 
-    /// Triangles whose (padded) boxes meet the box `lo..hi`, sorted.
+    /// Triangles whose boxes, padded by 10⁻⁵ of the surface's extent, meet the box `lo..hi`,
+    /// sorted.
     pub fn triangles_in_box(&self, lo: DVec3, hi: DVec3) -> Vec<u32> {
+        let (lo, hi) = (lo - DVec3::splat(self.pad), hi + DVec3::splat(self.pad));
         let mut out = Vec::new();
-        self.for_each_in_box(lo, hi, |t| out.push(t));
+        let nodes = &self.near.nodes;
+        let mut stack = if nodes.is_empty() { vec![] } else { vec![0u32] };
+        while let Some(i) = stack.pop() {
+            let Some(n) = nodes.get(i as usize) else {
+                continue;
+            };
+            if n.lo.cmpgt(hi).any() || n.hi.cmplt(lo).any() {
+                continue;
+            }
+            if !n.leaf {
+                stack.extend([n.first + 1, n.first]);
+                continue;
+            }
+            let (from, to) = (n.first as usize, (n.first + n.count) as usize);
+            for &t in self.near.order.get(from..to).unwrap_or(&[]) {
+                let [a, b, c] = self.corners(t);
+                let (tlo, thi) = (a.min(b).min(c), a.max(b).max(c));
+                if !(tlo.cmpgt(hi).any() || thi.cmplt(lo).any()) {
+                    out.push(t);
+                }
+            }
+        }
         out.sort_unstable();
-        out.dedup();
         out
     }
 
-    /// Calls `f` on each triangle whose (padded) box meets the box `lo..hi`, once each, in the
-    /// BVH's order.
-    fn for_each_in_box(&self, lo: DVec3, hi: DVec3, mut f: impl FnMut(u32)) {
-        let Some(bvh) = &self.bvh else { return };
-        let q = Aabb::new(
-            Vec3A::new(lo.x as f32, lo.y as f32, lo.z as f32),
-            Vec3A::new(hi.x as f32, hi.y as f32, hi.z as f32),
-        );
-        bvh.aabb_traverse(q, |b, node| {
-            let n = &b.nodes[node as usize];
-            for i in n.first_index..n.first_index + n.prim_count {
-                f(b.primitive_indices[i as usize]);
-            }
-            true
-        });
-    }
-
     /// The nearest triangle to `p` within `max` with its distance and nearest point, as
-    /// `(distance, triangle, point)`, ties to the lower triangle: the BVH walked nearer child
-    /// first, skipping every node whose box is farther than the best triangle so far (the boxes
-    /// hold their triangles, so that distance bounds theirs). The answer is the one a test of
-    /// every triangle within `max` gives; the work is a few leaves near `p`, however far `p` is
-    /// from the surface. A `hint` (a triangle likely near, such as the last answer for a point
-    /// close by) starts the bound; it changes the work, not the answer.
+    /// `(distance, triangle, point)`, ties to the lower triangle: the [`NearTree`] walked nearer
+    /// child first, skipping every node whose lower bound is farther than the best triangle so
+    /// far. The answer is the one a test of every triangle within `max` gives. A `hint` (a
+    /// triangle likely near, such as the last answer for a point close by) starts the bound; it
+    /// changes the work, not the answer.
     fn nearest_within(&self, p: DVec3, max: f64, hint: Option<u32>) -> Option<(f64, u32, DVec3)> {
-        let bvh = self.bvh.as_ref()?;
-        if max.is_nan() || max < 0.0 || !p.is_finite() || bvh.nodes.is_empty() {
+        if max.is_nan() || max < 0.0 || !p.is_finite() || self.near.nodes.is_empty() {
             return None;
         }
-        let box_distance = |a: &Aabb| -> f64 {
-            let lo = DVec3::new(f64::from(a.min.x), f64::from(a.min.y), f64::from(a.min.z));
-            let hi = DVec3::new(f64::from(a.max.x), f64::from(a.max.y), f64::from(a.max.z));
-            (lo - p).max(p - hi).max(DVec3::ZERO).length()
-        };
         let mut best: Option<(f64, u32, DVec3)> = hint
             .filter(|t| (*t as usize) < self.triangle_count())
             .and_then(|t| {
@@ -276,20 +401,20 @@ impl Surface {
                 let d = p.distance(q);
                 (d <= max).then_some((d, t, q))
             });
-        let mut stack: Vec<(f64, u32)> = vec![(box_distance(bvh.nodes[0].aabb()), 0)];
+        let nodes = &self.near.nodes;
+        let mut stack: Vec<(f64, u32)> = Vec::with_capacity(64);
+        stack.push((nodes[0].lower_bound(p), 0));
         while let Some((dist, node)) = stack.pop() {
             let bound = best.map_or(max, |b| b.0.min(max));
             if dist > bound {
                 continue;
             }
-            let Some(n) = bvh.nodes.get(node as usize) else {
+            let Some(n) = nodes.get(node as usize) else {
                 continue;
             };
-            if n.is_leaf() {
-                for i in n.first_index..n.first_index + n.prim_count {
-                    let Some(&t) = bvh.primitive_indices.get(i as usize) else {
-                        continue;
-                    };
+            if n.leaf {
+                let (from, to) = (n.first as usize, (n.first + n.count) as usize);
+                for &t in self.near.order.get(from..to).unwrap_or(&[]) {
                     let [a, b, c] = self.corners(t);
                     let q = closest_point_on_triangle(p, a, b, c);
                     let d = p.distance(q);
@@ -299,11 +424,10 @@ impl Surface {
                 }
                 continue;
             }
-            let kids = [n.first_index, n.first_index + 1].map(|k| {
-                let d = bvh
-                    .nodes
+            let kids = [n.first, n.first + 1].map(|k| {
+                let d = nodes
                     .get(k as usize)
-                    .map_or(f64::INFINITY, |c| box_distance(c.aabb()));
+                    .map_or(f64::INFINITY, |c| c.lower_bound(p));
                 (d, k)
             });
             // The nearer child on top, so it is searched first.
@@ -583,5 +707,125 @@ mod tests {
         let s = two_layers();
         assert_eq!(s.distance_within(DVec3::new(0.5, 0.5, 0.4), 0.5), Some(0.4));
         assert_eq!(s.distance_within(DVec3::new(5.0, 0.5, 0.4), 0.5), None);
+    }
+
+    /// The nearest triangle by testing every one: what the tree's search must give.
+    fn exhaustive(s: &Surface, q: DVec3, max: f64) -> Option<(f64, u32, DVec3)> {
+        let mut every: Option<(f64, u32, DVec3)> = None;
+        for k in 0..s.triangles.len() as u32 {
+            let [a, b, c] = s.corners(k);
+            let c = closest_point_on_triangle(q, a, b, c);
+            let d = q.distance(c);
+            if d <= max && every.is_none_or(|(bd, _, _)| d < bd) {
+                every = Some((d, k, c));
+            }
+        }
+        every
+    }
+
+    /// A sheet of `n × n` quads over the unit square, heights from `z` (row-major, cycled),
+    /// folded back over itself when `fold` (a second layer under the first, as under a lip).
+    fn sheet(n: u32, z: &[f64], fold: bool) -> Surface {
+        let mut p = Vec::new();
+        let mut t = Vec::new();
+        let layers = if fold { 2 } else { 1 };
+        for layer in 0..layers {
+            let base = p.len() as u32;
+            for j in 0..=n {
+                for i in 0..=n {
+                    let k = (j * (n + 1) + i) as usize;
+                    let h = z[k % z.len()] + layer as f64 * 0.3;
+                    p.push(DVec3::new(
+                        f64::from(i) / f64::from(n),
+                        f64::from(j) / f64::from(n),
+                        h,
+                    ));
+                }
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let a = base + j * (n + 1) + i;
+                    let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
+                    t.push([a, b, d]);
+                    t.push([a, d, c]);
+                }
+            }
+        }
+        Surface::new(&p, &t)
+    }
+
+    #[test]
+    fn a_dense_sheet_gives_the_exhaustive_nearest_point_off_and_on_it() {
+        // Fine enough that every leaf is far smaller than the query distances, with shared
+        // vertices and edges (ties between triangles) at the feet of the lattice queries.
+        let z: Vec<f64> = (0..41 * 41)
+            .map(|k| 0.05 * (f64::from(k) * 0.37).sin())
+            .collect();
+        let s = sheet(40, &z, true);
+        for j in 0..=12 {
+            for i in 0..=12 {
+                for h in [-0.4, 0.0, 0.02, 0.15, 0.9] {
+                    let q = DVec3::new(f64::from(i) / 10.0 - 0.1, f64::from(j) / 10.0 - 0.1, h);
+                    for max in [0.01, 0.2, 3.0] {
+                        let want = exhaustive(&s, q, max);
+                        assert_eq!(s.nearest_within(q, max, None), want, "at {q} within {max}");
+                        assert_eq!(
+                            s.nearest_within(q, max, Some(17)),
+                            want,
+                            "at {q} within {max} from 17"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn triangles_in_a_box_are_those_whose_padded_boxes_meet_it() {
+        let s = two_layers();
+        assert_eq!(
+            s.triangles_in_box(DVec3::new(0.1, 0.1, -0.1), DVec3::new(0.2, 0.2, 0.1)),
+            vec![0, 1]
+        );
+        assert_eq!(
+            s.triangles_in_box(DVec3::new(0.6, 0.1, 0.9), DVec3::new(0.7, 0.2, 1.1)),
+            vec![2, 3]
+        );
+        assert!(
+            s.triangles_in_box(DVec3::splat(3.0), DVec3::splat(4.0))
+                .is_empty()
+        );
+        let z: Vec<f64> = (0..121).map(|k| 0.1 * (f64::from(k) * 0.9).cos()).collect();
+        let s = sheet(10, &z, false);
+        let (lo, hi) = (DVec3::new(0.33, 0.41, -1.0), DVec3::new(0.52, 0.47, 0.02));
+        let every: Vec<u32> = (0..s.triangles.len() as u32)
+            .filter(|&t| {
+                let [a, b, c] = s.corners(t);
+                let pad = DVec3::splat(s.pad);
+                let (tlo, thi) = (a.min(b).min(c) - pad, a.max(b).max(c) + pad);
+                tlo.cmple(hi).all() && thi.cmpge(lo).all()
+            })
+            .collect();
+        assert!(!every.is_empty());
+        assert_eq!(s.triangles_in_box(lo, hi), every);
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_nearest_point_is_the_exhaustive_one(
+            n in 1u32..9,
+            z in proptest::collection::vec(-0.5f64..0.5, 1..100),
+            fold in proptest::bool::ANY,
+            q in (-0.5f64..1.5, -0.5f64..1.5, -1.0f64..1.0),
+            max in 0.0f64..2.0,
+            hint in 0u32..200,
+        ) {
+            let s = sheet(n, &z, fold);
+            let q = DVec3::new(q.0, q.1, q.2);
+            let want = exhaustive(&s, q, max);
+            proptest::prop_assert_eq!(s.nearest_within(q, max, None), want);
+            proptest::prop_assert_eq!(s.nearest_within(q, max, Some(hint)), want);
+            proptest::prop_assert_eq!(s.distance_within(q, max), want.map(|w| w.0));
+        }
     }
 }
