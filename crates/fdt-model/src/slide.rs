@@ -537,16 +537,29 @@ pub fn limited_depths(path: &Path, borders: &[i32], unit: f64) -> Vec<f64> {
 /// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
 /// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
 fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -> f64 {
+    let s = g.surface();
     let mut worst = 0.0f64;
     for (r, &v) in ids.iter().enumerate() {
         let Some(q) = g.face.get(v as usize) else {
             continue;
         };
+        // The last border's nearest triangle (first: one of the vertex's own) bounds the
+        // distance from above; where that bound cannot raise the worst, no search is needed.
+        let mut near = g.topology().triangles_of(v).first().copied();
         for (d, m) in paths[r].iter().zip(fp_move) {
             if *m <= 0.0 || *d == DVec3::ZERO {
                 continue;
             }
-            let dist = g.surface().distance_within(*q + *d, *m).unwrap_or(*m);
+            let p = *q + *d;
+            if near
+                .and_then(|t| s.triangle_distance(t, p))
+                .is_some_and(|up| up <= *m && up / m <= worst)
+            {
+                continue;
+            }
+            let found = s.closest_within_from(p, *m, near);
+            near = found.map(|(t, _)| t).or(near);
+            let dist = found.map_or(*m, |(_, c)| p.distance(c));
             worst = worst.max(dist / m);
         }
     }

@@ -506,6 +506,16 @@ impl Surface {
         self.nearest_within(p, max, hint).map(|(_, t, q)| (t, q))
     }
 
+    /// The distance from `p` to triangle `t` (`None` when there is no such triangle): the
+    /// distance [`Surface::closest_within`] measures, so an upper bound of its answer.
+    pub fn triangle_distance(&self, t: u32, p: DVec3) -> Option<f64> {
+        if t as usize >= self.triangle_count() {
+            return None;
+        }
+        let [a, b, c] = self.corners(t);
+        Some(p.distance(closest_point_on_triangle(p, a, b, c)))
+    }
+
     /// The distance from `p` to the surface, when it is at most `max`.
     pub fn distance_within(&self, p: DVec3, max: f64) -> Option<f64> {
         self.nearest_within(p, max, None).map(|(d, _, _)| d)
@@ -707,6 +717,13 @@ mod tests {
         let s = two_layers();
         assert_eq!(s.distance_within(DVec3::new(0.5, 0.5, 0.4), 0.5), Some(0.4));
         assert_eq!(s.distance_within(DVec3::new(5.0, 0.5, 0.4), 0.5), None);
+        // One triangle's distance: the upper layer is 0.6 above, the square's far half beyond
+        // the diagonal is the other triangle of the lower layer.
+        let p = DVec3::new(0.75, 0.25, 0.4);
+        assert_eq!(s.triangle_distance(0, p), Some(0.4));
+        assert!((s.triangle_distance(2, p).unwrap() - 0.6).abs() < 1e-12);
+        assert!(s.triangle_distance(1, p).unwrap() > 0.4);
+        assert_eq!(s.triangle_distance(4, p), None);
     }
 
     /// The nearest triangle by testing every one: what the tree's search must give.
