@@ -298,7 +298,7 @@ fn high_level(
             if let Some(t) = table {
                 let mut prov = FapProvenance::new(fap_id, None, None);
                 prov.high_level_select = def.number;
-                let faps: Vec<(u8, f64)> =
+                let faps: std::sync::Arc<[(u8, f64)]> =
                     def.faps.iter().map(|&(n, a)| (n, f64::from(a))).collect();
                 prov.region = format!(
                     "{} {}: {}",

@@ -3,6 +3,12 @@
 use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::MoveKind;
 use serde::Serialize;
+use std::sync::Arc;
+
+/// Serialises a shared list as the list itself (as a `Vec` would be).
+fn shared_list<S: serde::Serializer>(list: &Arc<[(u8, f64)]>, s: S) -> Result<S::Ok, S::Error> {
+    list.as_ref().serialize(s)
+}
 
 /// Why one vertex is in a FAP's table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,8 +36,10 @@ pub enum Why {
     },
     /// It moves because a high-level FAP (viseme, expression) combines low-level FAPs.
     Combined {
-        /// The low-level FAPs and their amplitudes, in FAP order.
-        faps: Vec<(u8, f64)>,
+        /// The low-level FAPs and their amplitudes, in FAP order: one list shared by every
+        /// vertex of the table (a dense scan has millions of entries per viseme).
+        #[serde(serialize_with = "shared_list")]
+        faps: Arc<[(u8, f64)]>,
     },
 }
 
@@ -102,5 +110,21 @@ impl Provenance {
             .binary_search_by(|v| v.target.as_str().cmp(target).then(v.vertex.cmp(&vertex)))
             .ok()
             .map(|i| &rec.vertices[i].why)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shared_list_serialises_as_a_plain_list() {
+        let why = Why::Combined {
+            faps: vec![(4u8, 0.5), (52, 1.0)].into(),
+        };
+        assert_eq!(
+            serde_json::to_string(&why).unwrap(),
+            r#"{"why":"combined","faps":[[4,0.5],[52,1.0]]}"#
+        );
     }
 }
