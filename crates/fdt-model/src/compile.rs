@@ -13,7 +13,7 @@
 
 use crate::context::Context;
 use crate::pivot::PivotTransform;
-use crate::provenance::{FapProvenance, Provenance, VertexWhy, Why};
+use crate::provenance::{FapProvenance, Provenance, Target, VertexWhy, Why};
 use crate::region;
 use fdt_semantics::FaceModel;
 use fdt_semantics::fap_impl::{FapImpl, MoveKind};
@@ -307,9 +307,10 @@ fn high_level(
                     def.name
                 );
                 for m in &t.meshes {
+                    let target = Target::from(m.target.as_str());
                     for &v in &m.indices {
                         prov.vertices.push(VertexWhy {
-                            target: m.target.clone(),
+                            target: target.clone(),
                             vertex: v,
                             why: Why::Combined { faps: faps.clone() },
                         });
@@ -370,12 +371,13 @@ fn build_rotation(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, 
             .iter()
             .find(|g| g.target == m.target)
             .map(|g| g.id);
+        let target = Target::from(m.target.as_str());
         for &v in &m.indices {
             let w = mesh_id
                 .and_then(|id| weights.get(&(id.0, v)).copied())
                 .unwrap_or(1.0);
             prov.vertices.push(VertexWhy {
-                target: m.target.clone(),
+                target: target.clone(),
                 vertex: v,
                 why: Why::Rotated { weight: w },
             });

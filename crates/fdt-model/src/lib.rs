@@ -63,5 +63,5 @@ pub use compile::{
     CompileOptions, Compiled, FapCoverage, FapOutput, NotImplemented, Note, compile, in_pool,
 };
 pub use context::{Context, MeshGeom};
-pub use provenance::{FapProvenance, Provenance, VertexWhy, Why};
+pub use provenance::{FapProvenance, Provenance, Target, VertexWhy, Why};
 pub use region::{Region, RegionVertex};

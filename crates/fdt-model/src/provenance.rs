@@ -43,11 +43,77 @@ pub enum Why {
     },
 }
 
+/// A table target's name, shared by all the entries of one table (a dense scan has millions).
+///
+/// It reads, compares, prints and serialises as the string itself:
+///
+/// ```
+/// use fdt_model::provenance::Target;
+/// let t = Target::from("face");
+/// let u = t.clone();
+/// assert_eq!(u.as_str(), "face");
+/// assert_eq!(format!("{u:?} {u}"), "\"face\" face");
+/// assert!(t == *"face");
+/// ```
+#[derive(Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Target(Arc<str>);
+
+impl Target {
+    /// The name.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for Target {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl From<&str> for Target {
+    fn from(s: &str) -> Target {
+        Target(s.into())
+    }
+}
+
+impl From<String> for Target {
+    fn from(s: String) -> Target {
+        Target(s.into())
+    }
+}
+
+impl PartialEq<str> for Target {
+    fn eq(&self, other: &str) -> bool {
+        &*self.0 == other
+    }
+}
+
+impl std::fmt::Debug for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl std::fmt::Display for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl Serialize for Target {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.0)
+    }
+}
+
 /// One vertex's entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VertexWhy {
-    /// The mesh's table target name.
-    pub target: String,
+    /// The mesh's table target name (one shared copy per table: build it once with
+    /// `Target::from` and clone it for each entry).
+    pub target: Target,
     /// The vertex index in that mesh.
     pub vertex: u32,
     /// Why it moves.
@@ -116,6 +182,30 @@ impl Provenance {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shared_target_serialises_and_sorts_as_its_name() {
+        let face = Target::from("face");
+        let mut p = FapProvenance::new(3, None, None);
+        for (target, vertex) in [(Target::from("lid"), 1), (face.clone(), 9), (face, 2)] {
+            p.vertices.push(VertexWhy {
+                target,
+                vertex,
+                why: Why::Weighted { weight: 0.5 },
+            });
+        }
+        p.sort();
+        let order: Vec<(&str, u32)> = p
+            .vertices
+            .iter()
+            .map(|v| (v.target.as_str(), v.vertex))
+            .collect();
+        assert_eq!(order, [("face", 2), ("face", 9), ("lid", 1)]);
+        assert_eq!(
+            serde_json::to_string(&p.vertices[0]).unwrap(),
+            r#"{"target":"face","vertex":2,"why":{"why":"weighted","weight":0.5}}"#
+        );
+    }
 
     #[test]
     fn a_shared_list_serialises_as_a_plain_list() {

@@ -23,7 +23,7 @@
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
 use crate::fold;
-use crate::provenance::{FapProvenance, VertexWhy, Why};
+use crate::provenance::{FapProvenance, Target, VertexWhy, Why};
 use crate::region::{self, RegionVertex};
 use crate::surface::Surface;
 use crate::table::mesh_table;
@@ -826,6 +826,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             for v in verts {
                 weight_of.entry(v.vertex).or_insert(v.weight);
             }
+            let target = Target::from(t.target.as_str());
             for &i in &t.indices {
                 let why = if *m == fm && i == fv {
                     Why::FeaturePoint { fp: reg.fp }
@@ -834,7 +835,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     Why::Weighted { weight: w }
                 };
                 prov.vertices.push(VertexWhy {
-                    target: t.target.clone(),
+                    target: target.clone(),
                     vertex: i,
                     why,
                 });

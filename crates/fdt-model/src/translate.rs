@@ -7,7 +7,7 @@
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::Context;
-use crate::provenance::{FapProvenance, VertexWhy, Why};
+use crate::provenance::{FapProvenance, Target, VertexWhy, Why};
 use crate::region;
 use crate::table::mesh_table;
 use fdt_scene::MeshId;
@@ -144,10 +144,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             ));
         }
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
+            let target = Target::from(t.target.as_str());
             for (v, _, why) in &list {
                 if t.indices.binary_search(v).is_ok() {
                     prov.vertices.push(VertexWhy {
-                        target: t.target.clone(),
+                        target: target.clone(),
                         vertex: *v,
                         why: why.clone(),
                     });
