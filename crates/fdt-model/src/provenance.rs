@@ -3,6 +3,12 @@
 use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::MoveKind;
 use serde::Serialize;
+use std::sync::Arc;
+
+/// Serialises a shared list as the list itself (as a `Vec` would be).
+fn shared_list<S: serde::Serializer>(list: &Arc<[(u8, f64)]>, s: S) -> Result<S::Ok, S::Error> {
+    list.as_ref().serialize(s)
+}
 
 /// Why one vertex is in a FAP's table.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -30,16 +36,84 @@ pub enum Why {
     },
     /// It moves because a high-level FAP (viseme, expression) combines low-level FAPs.
     Combined {
-        /// The low-level FAPs and their amplitudes, in FAP order.
-        faps: Vec<(u8, f64)>,
+        /// The low-level FAPs and their amplitudes, in FAP order: one list shared by every
+        /// vertex of the table (a dense scan has millions of entries per viseme).
+        #[serde(serialize_with = "shared_list")]
+        faps: Arc<[(u8, f64)]>,
     },
+}
+
+/// A table target's name, shared by all the entries of one table (a dense scan has millions).
+///
+/// It reads, compares, prints and serialises as the string itself:
+///
+/// ```
+/// use fdt_model::provenance::Target;
+/// let t = Target::from("face");
+/// let u = t.clone();
+/// assert_eq!(u.as_str(), "face");
+/// assert_eq!(format!("{u:?} {u}"), "\"face\" face");
+/// assert!(t == *"face");
+/// ```
+#[derive(Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Target(Arc<str>);
+
+impl Target {
+    /// The name.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for Target {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl From<&str> for Target {
+    fn from(s: &str) -> Target {
+        Target(s.into())
+    }
+}
+
+impl From<String> for Target {
+    fn from(s: String) -> Target {
+        Target(s.into())
+    }
+}
+
+impl PartialEq<str> for Target {
+    fn eq(&self, other: &str) -> bool {
+        &*self.0 == other
+    }
+}
+
+impl std::fmt::Debug for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        std::fmt::Debug::fmt(&*self.0, f)
+    }
+}
+
+impl std::fmt::Display for Target {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl Serialize for Target {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&self.0)
+    }
 }
 
 /// One vertex's entry.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct VertexWhy {
-    /// The mesh's table target name.
-    pub target: String,
+    /// The mesh's table target name (one shared copy per table: build it once with
+    /// `Target::from` and clone it for each entry).
+    pub target: Target,
     /// The vertex index in that mesh.
     pub vertex: u32,
     /// Why it moves.
@@ -102,5 +176,45 @@ impl Provenance {
             .binary_search_by(|v| v.target.as_str().cmp(target).then(v.vertex.cmp(&vertex)))
             .ok()
             .map(|i| &rec.vertices[i].why)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_shared_target_serialises_and_sorts_as_its_name() {
+        let face = Target::from("face");
+        let mut p = FapProvenance::new(3, None, None);
+        for (target, vertex) in [(Target::from("lid"), 1), (face.clone(), 9), (face, 2)] {
+            p.vertices.push(VertexWhy {
+                target,
+                vertex,
+                why: Why::Weighted { weight: 0.5 },
+            });
+        }
+        p.sort();
+        let order: Vec<(&str, u32)> = p
+            .vertices
+            .iter()
+            .map(|v| (v.target.as_str(), v.vertex))
+            .collect();
+        assert_eq!(order, [("face", 2), ("face", 9), ("lid", 1)]);
+        assert_eq!(
+            serde_json::to_string(&p.vertices[0]).unwrap(),
+            r#"{"target":"face","vertex":2,"why":{"why":"weighted","weight":0.5}}"#
+        );
+    }
+
+    #[test]
+    fn a_shared_list_serialises_as_a_plain_list() {
+        let why = Why::Combined {
+            faps: vec![(4u8, 0.5), (52, 1.0)].into(),
+        };
+        assert_eq!(
+            serde_json::to_string(&why).unwrap(),
+            r#"{"why":"combined","faps":[[4,0.5],[52,1.0]]}"#
+        );
     }
 }

@@ -23,7 +23,7 @@
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
 use crate::fold;
-use crate::provenance::{FapProvenance, VertexWhy, Why};
+use crate::provenance::{FapProvenance, Target, VertexWhy, Why};
 use crate::region::{self, RegionVertex};
 use crate::surface::Surface;
 use crate::table::mesh_table;
@@ -537,16 +537,29 @@ pub fn limited_depths(path: &Path, borders: &[i32], unit: f64) -> Vec<f64> {
 /// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
 /// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
 fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -> f64 {
+    let s = g.surface();
     let mut worst = 0.0f64;
     for (r, &v) in ids.iter().enumerate() {
         let Some(q) = g.face.get(v as usize) else {
             continue;
         };
+        // The last border's nearest triangle (first: one of the vertex's own) bounds the
+        // distance from above; where that bound cannot raise the worst, no search is needed.
+        let mut near = g.topology().triangles_of(v).first().copied();
         for (d, m) in paths[r].iter().zip(fp_move) {
             if *m <= 0.0 || *d == DVec3::ZERO {
                 continue;
             }
-            let dist = g.surface().distance_within(*q + *d, *m).unwrap_or(*m);
+            let p = *q + *d;
+            if near
+                .and_then(|t| s.triangle_distance(t, p))
+                .is_some_and(|up| up <= *m && up / m <= worst)
+            {
+                continue;
+            }
+            let found = s.closest_within_from(p, *m, near);
+            near = found.map(|(t, _)| t).or(near);
+            let dist = found.map_or(*m, |(_, c)| p.distance(c));
             worst = worst.max(dist / m);
         }
     }
@@ -813,6 +826,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             for v in verts {
                 weight_of.entry(v.vertex).or_insert(v.weight);
             }
+            let target = Target::from(t.target.as_str());
             for &i in &t.indices {
                 let why = if *m == fm && i == fv {
                     Why::FeaturePoint { fp: reg.fp }
@@ -821,7 +835,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     Why::Weighted { weight: w }
                 };
                 prov.vertices.push(VertexWhy {
-                    target: t.target.clone(),
+                    target: target.clone(),
                     vertex: i,
                     why,
                 });
