@@ -639,14 +639,7 @@ mod tests {
                     p.push(DVec3::new(x * 1.3 - 0.1, y * 0.9 + 0.05 * layer as f64, z));
                 }
             }
-            for j in 0..ny {
-                for i in 0..nx {
-                    let a = base + j * (nx + 1) + i;
-                    let (b, c, d) = (a + 1, a + nx + 1, a + nx + 2);
-                    t.push([a, b, d]);
-                    t.push([a, d, c]);
-                }
-            }
+            quads(base, nx, ny, &mut t);
         }
         let s = Surface::new(&p, &t);
         for j in -3..=100 {
@@ -759,16 +752,22 @@ mod tests {
                     ));
                 }
             }
-            for j in 0..n {
-                for i in 0..n {
-                    let a = base + j * (n + 1) + i;
-                    let (b, c, d) = (a + 1, a + n + 1, a + n + 2);
-                    t.push([a, b, d]);
-                    t.push([a, d, c]);
-                }
-            }
+            quads(base, n, n, &mut t);
         }
         Surface::new(&p, &t)
+    }
+
+    /// The triangles of a grid of `nx × ny` quads whose `(nx + 1) × (ny + 1)` vertices start at
+    /// `base`, row-major, each quad split along the same diagonal.
+    fn quads(base: u32, nx: u32, ny: u32, t: &mut Vec<[u32; 3]>) {
+        for j in 0..ny {
+            for i in 0..nx {
+                let a = base + j * (nx + 1) + i;
+                let (b, c, d) = (a + 1, a + nx + 1, a + nx + 2);
+                t.push([a, b, d]);
+                t.push([a, d, c]);
+            }
+        }
     }
 
     #[test]

@@ -9,24 +9,13 @@ use fdt_model::{CompileOptions, Context, compile, contour_group, metrics, region
 use fdt_semantics::FaceModel;
 use fdt_table::{Evaluator, FapValues};
 
-fn small_head() -> FaceModel {
-    let root = common::repo();
-    let mut sources = fdt_diag::SourceMap::new();
-    let (scene, _) =
-        fdt_scene::load::load(&root.join("tests/heads/small-head.wrl"), &mut sources).unwrap();
-    let (sem, _) =
-        fdt_semantics::load_semantics(&root.join("tests/heads/small-head.toml"), &mut sources)
-            .unwrap();
-    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
-}
-
 fn models() -> Vec<(&'static str, FaceModel)> {
     vec![
         (
             "reference-head",
             common::load_model("reference-head", "reference-head.wrl"),
         ),
-        ("small-head", small_head()),
+        ("small-head", common::small_head()),
         (
             "mediapipe-face",
             common::load_model("mediapipe-face", "mediapipe-face.obj"),

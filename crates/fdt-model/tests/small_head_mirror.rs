@@ -9,24 +9,13 @@ use fdt_model::Context;
 use fdt_model::region;
 use glam::DVec2;
 
-fn small_head() -> fdt_semantics::FaceModel {
-    let root = common::repo();
-    let mut sources = fdt_diag::SourceMap::new();
-    let (scene, _) =
-        fdt_scene::load::load(&root.join("tests/heads/small-head.wrl"), &mut sources).unwrap();
-    let (sem, _) =
-        fdt_semantics::load_semantics(&root.join("tests/heads/small-head.toml"), &mut sources)
-            .unwrap();
-    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
-}
-
 fn key(p: DVec2) -> (i64, i64) {
     ((p.x * 1e6).round() as i64, (p.y * 1e6).round() as i64)
 }
 
 #[test]
 fn lower_lip_regions_mirror_each_other() {
-    let m = small_head();
+    let m = common::small_head();
     let ctx = Context::new(&m);
     let r10 = region::build(&ctx, 10, m.fap_table.get(10).unwrap()).unwrap();
     let r11 = region::build(&ctx, 11, m.fap_table.get(11).unwrap()).unwrap();

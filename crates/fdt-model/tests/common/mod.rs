@@ -30,6 +30,18 @@ pub fn load_model(name: &str, file: &str) -> FaceModel {
     }
 }
 
+/// The small test head (`tests/heads/small-head.wrl` with its semantics).
+pub fn small_head() -> FaceModel {
+    let root = repo();
+    let mut sources = SourceMap::new();
+    let (scene, _) =
+        fdt_scene::load::load(&root.join("tests/heads/small-head.wrl"), &mut sources).unwrap();
+    let (sem, _) =
+        fdt_semantics::load_semantics(&root.join("tests/heads/small-head.toml"), &mut sources)
+            .unwrap();
+    fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
+}
+
 /// The MediaPipe canonical face (mouth and eyes closed by triangles).
 pub fn mediapipe() -> &'static FaceModel {
     static M: OnceLock<FaceModel> = OnceLock::new();
