@@ -1,6 +1,7 @@
-//! `fdt-build play` on the real XFACE streams (tests/fap/xface) and both test models:
-//! no NaN, no triangle flip in any frame, a glTF the Khronos validator accepts, and morph
-//! weights that, evaluated from the glTF alone, give the evaluator's positions.
+//! `fdt-build play` on the real XFACE streams (tests/fap/xface), both shipped models and the
+//! small test head: no NaN, no triangle flip in any frame (where met; the known gaps pinned),
+//! a glTF the Khronos validator accepts, and morph weights that, evaluated from the glTF alone,
+//! give the evaluator's positions.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -49,6 +50,16 @@ fn reference() -> &'static Model {
         load(
             "models/reference-head/reference-head.wrl",
             "models/reference-head/semantics.toml",
+        )
+    })
+}
+
+fn mediapipe() -> &'static Model {
+    static M: OnceLock<Model> = OnceLock::new();
+    M.get_or_init(|| {
+        load(
+            "models/mediapipe-face/mediapipe-face.obj",
+            "models/mediapipe-face/semantics.toml",
         )
     })
 }
@@ -203,6 +214,24 @@ fn xface_fear_folds_at_most_the_known_triangles() {
         assert!(
             total <= known,
             "{label}: fear folds {total} triangle-frames (known {known}); per frame {per:?}"
+        );
+    }
+}
+
+/// The second shipped model, the MediaPipe face (closed mouth, no teeth, no eyes): every stream
+/// plays without NaN; `joy` folds nothing; the known gaps, summed over the frames, are pinned:
+/// `anger` folds 3 triangle-frames (the upper lip FAPs 4, 8, 9, 51, 55, 56 with others: none of
+/// those groups folds alone), `fear` 210 (as on the reference head, below the lower lip).
+#[test]
+fn xface_streams_on_the_mediapipe_face_fold_at_most_the_known_triangles() {
+    let m = mediapipe();
+    for (s, known) in [("joy", 0), ("anger", 3), ("fear", 210)] {
+        check_frames(m, s, false);
+        let per = flips_per_frame(m, s);
+        let total: usize = per.iter().sum();
+        assert!(
+            total <= known,
+            "{s}: {total} triangle-frames folded (known {known}); per frame {per:?}"
         );
     }
 }
@@ -430,6 +459,11 @@ fn small_head_glb_is_valid_and_matches_the_evaluator() {
 #[test]
 fn reference_head_glb_is_valid_and_matches_the_evaluator() {
     check_model_glbs(reference(), 9);
+}
+
+#[test]
+fn mediapipe_face_glb_is_valid_and_matches_the_evaluator() {
+    check_model_glbs(mediapipe(), 9);
 }
 
 #[test]
