@@ -81,12 +81,12 @@ pub fn load_compiled(session: &mut Session, path: &Path) -> Result<CompiledModel
     let bytes = read(path)?;
     session.inputs.push(path.to_path_buf());
     let stem = stem(path);
-    match fdt_formats::inspect::sniff(path, &bytes) {
-        _ if is_face_scene(path, &bytes) => {
+    match classify(path, &bytes) {
+        Held::FaceScene => {
             let (name, scene, tables) = mpeg4_scene(session, path, bytes)?;
             finish(session, path, name.unwrap_or(stem), scene, tables)
         }
-        Some(Format::Glb | Format::Gltf) => {
+        held @ (Held::WrittenGltf { .. } | Held::Gltf) => {
             let tables = fdt_formats::gltf_tables::read_tables_by_written_vertex(&bytes).map_err(|e| {
                 invalid(
                     session,
@@ -95,12 +95,13 @@ pub fn load_compiled(session: &mut Session, path: &Path) -> Result<CompiledModel
                 )
             })?;
             let scene = fdt_build::load_scene(session, path)?;
-            let name = fdt_formats::gltf_tables::written_by(&bytes)
-                .and_then(|(_, name)| name)
-                .unwrap_or(stem);
+            let name = match held {
+                Held::WrittenGltf { name: Some(n) } => n,
+                _ => stem,
+            };
             finish(session, path, name, scene, tables)
         }
-        Some(Format::Fdt) => Err(invalid(
+        Held::Fdt => Err(invalid(
             session,
             format!(
                 "{} holds tables only, not the face they move",
@@ -109,7 +110,7 @@ pub fn load_compiled(session: &mut Session, path: &Path) -> Result<CompiledModel
             "give the scene too: `fdt-build play MODEL.fdt SCENE --fap …` (SCENE: the model the \
              tables were compiled from, or the .wrl fdt-build wrote)",
         )),
-        Some(Format::Json) => Err(invalid(
+        Held::Json => Err(invalid(
             session,
             format!(
                 "{} is fdt-build's JSON, which has no geometry",
@@ -117,7 +118,7 @@ pub fn load_compiled(session: &mut Session, path: &Path) -> Result<CompiledModel
             ),
             "play the .wrl, .glb or .fdt of the model instead",
         )),
-        Some(Format::Wrl | Format::Bt | Format::Vrml97) | None => Err(invalid(
+        Held::Other => Err(invalid(
             session,
             format!("{} is not a compiled model", path.display()),
             "give its semantics to compile it first (`fdt-build play MODEL SEMANTICS --fap …`), \
@@ -142,21 +143,23 @@ pub fn load_fdt_with_scene(
         )
     })?;
     let scene_bytes = read(scene_path)?;
-    let mut scene = if is_face_scene(scene_path, &scene_bytes) {
-        session.inputs.push(scene_path.to_path_buf());
-        mpeg4_scene(session, scene_path, scene_bytes)?.1
-    } else if is_written_gltf(scene_path, &scene_bytes) {
+    let mut scene = match classify(scene_path, &scene_bytes) {
+        Held::FaceScene => {
+            session.inputs.push(scene_path.to_path_buf());
+            mpeg4_scene(session, scene_path, scene_bytes)?.1
+        }
         // Its vertices are the written copies, not the input's: the .fdt's indices would miss.
-        return Err(invalid(
-            session,
-            format!(
-                "{} is a glTF written by fdt-build, which numbers the vertices its own way",
-                scene_path.display()
-            ),
-            "give the input model, or play the glTF alone (it holds its own tables)",
-        ));
-    } else {
-        fdt_build::load_scene(session, scene_path)?
+        Held::WrittenGltf { .. } => {
+            return Err(invalid(
+                session,
+                format!(
+                    "{} is a glTF written by fdt-build, which numbers the vertices its own way",
+                    scene_path.display()
+                ),
+                "give the input model, or play the glTF alone (it holds its own tables)",
+            ));
+        }
+        _ => fdt_build::load_scene(session, scene_path)?,
     };
     check_vertex_counts(session, &file, &scene, fdt, scene_path)?;
     insert_listed_pivots(session, &file, &mut scene, fdt, scene_path)?;
@@ -166,23 +169,40 @@ pub fn load_fdt_with_scene(
     finish(session, scene_path, model_name, scene, tables)
 }
 
-/// Whether the bytes are an MPEG-4 face scene (VRML or BIFS-text with an `FDP`'s scene graph)
-/// rather than a plain VRML97 model.
-fn is_face_scene(path: &Path, bytes: &[u8]) -> bool {
-    matches!(
-        fdt_formats::inspect::sniff(path, bytes),
-        Some(Format::Wrl | Format::Bt | Format::Vrml97)
-    ) && bytes.windows(14).any(|w| w == b"faceSceneGraph")
+/// What a file holds, by its content (else its extension).
+enum Held {
+    /// An MPEG-4 face scene (VRML or BIFS-text whose `FDP` has a scene graph), not a plain
+    /// VRML97 model.
+    FaceScene,
+    /// A glTF that fdt-build wrote (its `asset.generator`), with the default scene's name.
+    WrittenGltf { name: Option<String> },
+    /// Another glTF.
+    Gltf,
+    /// A `.fdt`.
+    Fdt,
+    /// fdt-build's JSON.
+    Json,
+    /// Anything else: an input model.
+    Other,
 }
 
-/// Whether the bytes are a glTF that fdt-build wrote (its `asset.generator`).
-fn is_written_gltf(path: &Path, bytes: &[u8]) -> bool {
-    matches!(
-        fdt_formats::inspect::sniff(path, bytes),
-        Some(Format::Glb | Format::Gltf)
-    ) && fdt_formats::gltf_tables::written_by(bytes)
-        .and_then(|(generator, _)| generator)
-        .is_some_and(|g| g.starts_with("fdt-build"))
+fn classify(path: &Path, bytes: &[u8]) -> Held {
+    match fdt_formats::inspect::sniff(path, bytes) {
+        Some(Format::Wrl | Format::Bt | Format::Vrml97)
+            if bytes.windows(14).any(|w| w == b"faceSceneGraph") =>
+        {
+            Held::FaceScene
+        }
+        Some(Format::Glb | Format::Gltf) => match fdt_formats::gltf_tables::written_by(bytes) {
+            Some((Some(generator), name)) if generator.starts_with("fdt-build") => {
+                Held::WrittenGltf { name }
+            }
+            _ => Held::Gltf,
+        },
+        Some(Format::Fdt) => Held::Fdt,
+        Some(Format::Json) => Held::Json,
+        _ => Held::Other,
+    }
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, Failure> {

@@ -209,30 +209,32 @@ fn xface_fear_folds_at_most_the_known_triangles() {
         ("reference head", reference(), 187),
         ("small head", small(), 0),
     ] {
-        let per = flips_per_frame(m, "fear");
-        let total: usize = per.iter().sum();
-        assert!(
-            total <= known,
-            "{label}: fear folds {total} triangle-frames (known {known}); per frame {per:?}"
-        );
+        assert_folds_at_most(m, label, "fear", known);
     }
+}
+
+/// Stream `name` on `m` turns over at most `known` triangles, summed over its frames.
+#[track_caller]
+fn assert_folds_at_most(m: &Model, label: &str, name: &str, known: usize) {
+    let per = flips_per_frame(m, name);
+    let total: usize = per.iter().sum();
+    assert!(
+        total <= known,
+        "{label}: {name} folds {total} triangle-frames (known {known}); per frame {per:?}"
+    );
 }
 
 /// The second shipped model, the MediaPipe face (closed mouth, no teeth, no eyes): every stream
 /// plays without NaN; `joy` folds nothing; the known gaps, summed over the frames, are pinned:
-/// `anger` folds 3 triangle-frames (the upper lip FAPs 4, 8, 9, 51, 55, 56 with others: none of
-/// those groups folds alone), `fear` 210 (as on the reference head, below the lower lip).
+/// `anger` folds 3 triangle-frames (frames 53 and 78, where the lips press: the stretch FAPs 6,
+/// 7, 53, 54 with both lips' FAPs; any two of those groups fold nothing), `fear` 210 (as on the
+/// reference head, below the lower lip).
 #[test]
 fn xface_streams_on_the_mediapipe_face_fold_at_most_the_known_triangles() {
     let m = mediapipe();
     for (s, known) in [("joy", 0), ("anger", 3), ("fear", 210)] {
         check_frames(m, s, false);
-        let per = flips_per_frame(m, s);
-        let total: usize = per.iter().sum();
-        assert!(
-            total <= known,
-            "{s}: {total} triangle-frames folded (known {known}); per frame {per:?}"
-        );
+        assert_folds_at_most(m, "MediaPipe face", s, known);
     }
 }
 
