@@ -12,8 +12,9 @@
 //! neighbour's FP. Beyond the group's outermost FP (a corner FAP towards the cheek, a side FAP
 //! of a group without corners) a member keeps its own falloff.
 //!
-//! A group is the slides whose FPs lie on one lip contour of the standard ([`LIP_CONTOURS`])
-//! and that move them alike: the same axis, sense and unit. The corner FAPs raise their FPs
+//! A group is the slides whose FPs lie on one lip contour of the FAP implementation table
+//! (`[lip_contours]` of `semantics/mpeg4/fap_impl.toml`, which a model's semantics may change:
+//! [`fdt_semantics::fap_impl::FapImplTable::lip_contours`]) and that move them alike: the same axis, sense and unit. The corner FAPs raise their FPs
 //! and the upper lip FAPs lower theirs, so the corners join the lower lips' groups only.
 //! Across the lip (inner contour to outer) the shares do not apply: each inner FAP alone at
 //! its range end must drag the outer contour along, or the lip band between them folds.
@@ -57,15 +58,6 @@ impl Share {
     }
 }
 
-/// The lip contours of the standard's feature points, corner to corner: the inner lip (2.x)
-/// and the outer lip (8.x), lower and upper (`feature_points.tsv`).
-pub const LIP_CONTOURS: [[(u8, u8); 5]; 4] = [
-    [(2, 5), (2, 9), (2, 3), (2, 8), (2, 4)],
-    [(2, 5), (2, 7), (2, 2), (2, 6), (2, 4)],
-    [(8, 4), (8, 8), (8, 2), (8, 7), (8, 3)],
-    [(8, 4), (8, 6), (8, 1), (8, 5), (8, 3)],
-];
-
 /// True when `a` and `b` move their FPs alike: slides along one axis, same sense and unit.
 fn alike(a: &FapImpl, b: &FapImpl) -> bool {
     a.kind == MoveKind::Slide
@@ -83,10 +75,12 @@ pub fn members(ctx: &Context, fap: u8, entry: &FapImpl) -> Vec<u8> {
         return Vec::new();
     };
     let on = |f: FpId| {
-        LIP_CONTOURS
-            .iter()
-            .filter(|c| c.contains(&(own.group, own.index)))
-            .any(|c| c.contains(&(f.group, f.index)))
+        ctx.model
+            .fap_table
+            .lip_contours
+            .values()
+            .filter(|c| c.contains(&own))
+            .any(|c| c.contains(&f))
     };
     let found: Vec<u8> = ctx
         .model

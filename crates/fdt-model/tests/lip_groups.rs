@@ -123,3 +123,60 @@ fn a_group_at_one_value_moves_each_fp_by_the_value() {
         }
     }
 }
+
+/// The reference head with `extra` appended to its semantics file.
+fn reference_with(extra: &str) -> FaceModel {
+    let dir = common::repo().join("models/reference-head");
+    let mut sources = fdt_diag::SourceMap::new();
+    let (scene, _) = fdt_scene::load::load(&dir.join("reference-head.wrl"), &mut sources).unwrap();
+    let text = std::fs::read_to_string(dir.join("semantics.toml")).unwrap() + extra;
+    let (sem, _) = fdt_semantics::parse_semantics("semantics.toml", &text, &mut sources).unwrap();
+    match fdt_semantics::resolve(scene, &sem, &sources) {
+        Ok((m, _)) => m,
+        Err(d) => panic!("{}", sources.render_all(&d)),
+    }
+}
+
+/// The contours are data (`[lip_contours]` of the implementation table): a model that removes
+/// one loses that group, and a model that redraws one gets the group its FPs give.
+#[test]
+fn a_model_redraws_or_removes_a_lip_contour() {
+    let m = reference_with(
+        "\n[lip_contours]\nlower_outer = []\nupper_inner = [\"2.5\", \"2.2\", \"2.4\"]\n",
+    );
+    let ctx = Context::new(&m);
+    let members = |n: u8| contour_group::members(&ctx, n, m.fap_table.get(n).unwrap());
+    for n in [52, 57, 58] {
+        assert!(members(n).is_empty(), "FAP {n}: {:?}", members(n));
+        assert!(
+            contour_group::share(&ctx, n, m.fap_table.get(n).unwrap()).is_none(),
+            "FAP {n}"
+        );
+    }
+    // The outer corners still lie on the upper outer contour, where they raise alike.
+    assert_eq!(members(59), [59, 60]);
+    // Without 2.6 and 2.7 the upper inner lip's side FAPs 8 and 9 leave its group; FAP 4
+    // (2.2) has no alike member left on the contour.
+    for n in [4, 8, 9] {
+        assert!(members(n).is_empty(), "FAP {n}: {:?}", members(n));
+    }
+    // The others are as before.
+    assert_eq!(members(5), GROUPS[0].to_vec());
+    assert_eq!(members(51), GROUPS[3].to_vec());
+    // And the compiled tables differ where the groups went: FAP 52's weight at a side FP.
+    let before = common::load_model("reference-head", "reference-head.wrl");
+    let weight_at = |m: &FaceModel, n: u8, fp: &str| {
+        let ctx = Context::new(m);
+        let e = m.fap_table.get(n).unwrap();
+        let reg = region::build(&ctx, n, e).unwrap();
+        let (g, i) = fp.split_once('.').unwrap();
+        let id = fdt_semantics::FpId::new(g.parse().unwrap(), i.parse().unwrap());
+        let v = ctx.fp_vertex(id, &[reg.fp_vertex.0]).unwrap();
+        reg.vertices
+            .iter()
+            .find(|r| (r.mesh, r.vertex) == v)
+            .map_or(0.0, |r| r.weight)
+    };
+    assert_eq!(weight_at(&before, 52, "8.7"), 0.0);
+    assert!(weight_at(&m, 52, "8.7") > 0.0);
+}

@@ -10,6 +10,10 @@
 //! time); a model's `semantics.toml` overrides any field of any entry with a `[faps.N]` table, which
 //! [`apply_override`] merges field by field into the default entry.
 //!
+//! The table also names the lip contours ([`FapImplTable::lip_contours`]): the slide FAPs whose
+//! FPs lie on one contour and move them alike share it (the modelers' contour groups). A model
+//! replaces or removes a contour with its own `[lip_contours]` entry ([`apply_lip_contour`]).
+//!
 //! ```
 //! use fdt_semantics::fap_impl::{FapImplTable, MoveKind};
 //! let table = FapImplTable::standard();
@@ -45,6 +49,9 @@ impl<'de> Deserialize<'de> for FpId {
 pub struct FapImplTable {
     /// Entries by FAP number.
     pub faps: BTreeMap<u8, FapImpl>,
+    /// The lip contours by name, each its FPs in order from one mouth corner to the other.
+    #[serde(default)]
+    pub lip_contours: BTreeMap<String, Vec<FpId>>,
 }
 
 /// How a FAP moves the model.
@@ -493,6 +500,26 @@ impl FapImpl {
 #[serde(deny_unknown_fields)]
 struct TableFile {
     faps: BTreeMap<String, FapImpl>,
+    #[serde(default)]
+    lip_contours: BTreeMap<String, Vec<FpId>>,
+}
+
+/// Checks one lip contour: at least two FPs (the corners), none twice.
+fn validate_contour(name: &str, fps: &[FpId]) -> Result<(), String> {
+    if fps.len() < 2 {
+        return Err(format!(
+            "lip contour `{name}` needs at least two feature points (its corners), found {}",
+            fps.len()
+        ));
+    }
+    for (i, f) in fps.iter().enumerate() {
+        if fps[..i].contains(f) {
+            return Err(format!(
+                "lip contour `{name}` lists feature point {f} twice"
+            ));
+        }
+    }
+    Ok(())
 }
 
 impl FapImplTable {
@@ -507,7 +534,13 @@ impl FapImplTable {
             v.validate(n)?;
             faps.insert(n, v);
         }
-        Ok(FapImplTable { faps })
+        for (name, fps) in &file.lip_contours {
+            validate_contour(name, fps)?;
+        }
+        Ok(FapImplTable {
+            faps,
+            lip_contours: file.lip_contours,
+        })
     }
 
     /// The shipped default table (`semantics/mpeg4/fap_impl.toml`).
@@ -551,6 +584,29 @@ pub fn apply_override(
         .map_err(|e: toml::de::Error| format!("`faps.{fap}`: {}", e.message()))?;
     entry.validate(fap)?;
     table.faps.insert(fap, entry);
+    Ok(())
+}
+
+/// Sets lip contour `name` from a `[lip_contours]` entry of `semantics.toml`: an array of FP
+/// ids replaces the contour (or adds one), an empty array removes it (its FAPs then share
+/// nothing). The table is unchanged when the value is refused.
+pub fn apply_lip_contour(
+    table: &mut FapImplTable,
+    name: &str,
+    value: &toml::Value,
+) -> Result<(), String> {
+    let fps: Vec<FpId> = value.clone().try_into().map_err(|e: toml::de::Error| {
+        format!(
+            "lip contour `{name}` must be a list of feature point ids like [\"2.5\", \"2.3\", \"2.4\"]: {}",
+            e.message()
+        )
+    })?;
+    if fps.is_empty() {
+        table.lip_contours.remove(name);
+        return Ok(());
+    }
+    validate_contour(name, &fps)?;
+    table.lip_contours.insert(name.to_string(), fps);
     Ok(())
 }
 
@@ -630,6 +686,43 @@ mod tests {
         assert!(apply_override(&mut t, 5, &v).is_err());
         // The table is unchanged after a failed override.
         assert_eq!(t.get(5).unwrap().sign, 1);
+    }
+
+    #[test]
+    fn the_standard_table_names_the_four_lip_contours() {
+        let t = FapImplTable::standard();
+        let names: Vec<&str> = t.lip_contours.keys().map(String::as_str).collect();
+        assert_eq!(
+            names,
+            ["lower_inner", "lower_outer", "upper_inner", "upper_outer"]
+        );
+        let ids =
+            |n: &str| -> Vec<String> { t.lip_contours[n].iter().map(|f| f.to_string()).collect() };
+        assert_eq!(ids("lower_inner"), ["2.5", "2.9", "2.3", "2.8", "2.4"]);
+        assert_eq!(ids("upper_outer"), ["8.4", "8.6", "8.1", "8.5", "8.3"]);
+    }
+
+    #[test]
+    fn a_lip_contour_is_replaced_removed_or_refused() {
+        let mut t = FapImplTable::standard();
+        let v: toml::Value = toml::from_str("c = [\"2.5\", \"2.3\", \"2.4\"]").unwrap();
+        apply_lip_contour(&mut t, "lower_inner", &v["c"]).unwrap();
+        assert_eq!(t.lip_contours["lower_inner"].len(), 3);
+        let empty: toml::Value = toml::from_str("c = []").unwrap();
+        apply_lip_contour(&mut t, "upper_outer", &empty["c"]).unwrap();
+        assert!(!t.lip_contours.contains_key("upper_outer"));
+        let before = t.clone();
+        for (text, says) in [
+            ("c = [\"2.5\"]", "at least two"),
+            ("c = [\"2.5\", \"2.5\"]", "twice"),
+            ("c = [\"2.5\", \"lip\"]", "feature point ids"),
+            ("c = \"2.5\"", "feature point ids"),
+        ] {
+            let v: toml::Value = toml::from_str(text).unwrap();
+            let e = apply_lip_contour(&mut t, "lower_outer", &v["c"]).unwrap_err();
+            assert!(e.contains(says), "{text}: {e}");
+        }
+        assert_eq!(t, before);
     }
 
     #[test]

@@ -31,6 +31,7 @@ const TOP_KEYS: &[&str] = &[
     "frame",
     "fapu",
     "faps",
+    "lip_contours",
 ];
 const MODEL_KEYS: &[&str] = &["name", "description", "units", "source", "license"];
 const FP_KEYS: &[&str] = &["object", "vertex", "centroid", "point"];
@@ -559,6 +560,7 @@ impl Parser {
         let mut frame = None;
         let mut fapu = Vec::new();
         let mut faps = Vec::new();
+        let mut lip_contours = Vec::new();
         let mut sections = Vec::new();
         for (k, v) in entries(doc) {
             sections.push((k.get_ref().to_string(), self.at(k.span())));
@@ -580,6 +582,7 @@ impl Parser {
                 "frame" => frame = self.frame(v, k.span()),
                 "fapu" => fapu = self.fapu(v),
                 "faps" => faps = self.faps(v),
+                "lip_contours" => lip_contours = self.lip_contours(v),
                 _ => self.unknown_key("the semantics file", k, TOP_KEYS),
             }
         }
@@ -624,6 +627,7 @@ impl Parser {
             frame,
             fapu,
             faps,
+            lip_contours,
             sections,
         })
     }
@@ -1036,6 +1040,24 @@ impl Parser {
             });
         }
         out
+    }
+
+    fn lip_contours(&mut self, v: &Spanned<DeValue<'_>>) -> Vec<LipContourOverride> {
+        let Some(t) = self.table(
+            "[lip_contours]",
+            v,
+            "write `[lip_contours]` followed by `lower_inner = [\"2.5\", \"2.9\", \"2.3\", \"2.8\", \"2.4\"]`",
+        ) else {
+            return Vec::new();
+        };
+        entries(t)
+            .into_iter()
+            .map(|(k, val)| LipContourOverride {
+                name: k.get_ref().to_string(),
+                at: self.at(val.span()),
+                value: to_value(val.get_ref()),
+            })
+            .collect()
     }
 
     fn faps(&mut self, v: &Spanned<DeValue<'_>>) -> Vec<FapOverride> {

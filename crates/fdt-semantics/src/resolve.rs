@@ -5,7 +5,7 @@
 //! it computes each feature point's world position, the face frame, the FAPU, and the FAP
 //! implementation table with the model's overrides.
 
-use crate::fap_impl::{FapImplTable, apply_override};
+use crate::fap_impl::{FapImplTable, apply_lip_contour, apply_override};
 use crate::fapu::{
     MEASURED, Plausibility, estimate_irisd0, eyelid_openings, measure, neutral_name, plausibility,
 };
@@ -993,6 +993,23 @@ impl Resolver<'_> {
                         .with_code("semantics::fap-override")
                         .with_label(at.file, at.span, "in this override")
                         .with_help("the fields of a FAP override are those of semantics/mpeg4/fap_impl.toml; see docs/semantics.md"),
+                );
+            }
+        }
+        for c in &self.sem.lip_contours {
+            if let Err(msg) = apply_lip_contour(&mut table, &c.name, &c.value) {
+                ok = false;
+                // The diagnostic names the contour already.
+                let prefix = format!("lip contour `{}` ", c.name);
+                let msg = msg
+                    .strip_prefix(prefix.as_str())
+                    .unwrap_or(&msg)
+                    .to_string();
+                self.err(
+                    Diagnostic::error(format!("[lip_contours] `{}`: {msg}", c.name))
+                        .with_code("semantics::lip-contour")
+                        .with_label(c.at.file, c.at.span, "in this contour")
+                        .with_help("a lip contour lists its feature points from one mouth corner to the other, like [\"2.5\", \"2.9\", \"2.3\", \"2.8\", \"2.4\"]; `[]` removes it; see docs/semantics.md"),
                 );
             }
         }

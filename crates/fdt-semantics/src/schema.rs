@@ -42,6 +42,8 @@ pub struct SemanticsFile {
     pub fapu: Vec<FapuOverride>,
     /// `[faps.N]`: overrides of the FAP implementation table, by FAP number, ascending.
     pub faps: Vec<FapOverride>,
+    /// `[lip_contours]`: lip contours replaced, added or removed, in the order written.
+    pub lip_contours: Vec<LipContourOverride>,
     /// Where each top-level key or table (`model`, `feature_points`, …) was written.
     pub sections: Vec<(String, SrcSpan)>,
 }
@@ -170,6 +172,17 @@ pub struct FapuOverride {
     pub kind: FapuKind,
     /// The neutral distance in model units, before /1024 (for AU: the unit in radians).
     pub value: Located<f64>,
+}
+
+/// One entry of `[lip_contours]`, kept as TOML for the FAP implementation table to interpret.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LipContourOverride {
+    /// The contour's name (`lower_inner`, …, or a new one).
+    pub name: String,
+    /// Where the value was written.
+    pub at: SrcSpan,
+    /// The value: a list of FP ids, empty to remove the contour.
+    pub value: toml::Value,
 }
 
 /// One `[faps.N]` table, kept as TOML for the FAP implementation table to interpret.
