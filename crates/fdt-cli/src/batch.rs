@@ -250,6 +250,8 @@ fn build_into(spec: &ModelSpec, session: &mut Session) -> Result<(), Failure> {
         high_level: spec.options.high_level,
         // The batch's pool is current: the modelers share its threads.
         threads: None,
+        // A batch writes tables only: no report reads why each vertex moves.
+        provenance: false,
     };
     let compiled = crate::compile(&model, &opts);
     for o in &spec.outputs {

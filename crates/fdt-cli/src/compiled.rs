@@ -62,6 +62,8 @@ pub fn load_any(
             let face = fdt_build::load_model(session, model, semantics)?;
             let opts = fdt_build::CompileOptions {
                 threads,
+                // Playing and drawing read the tables alone.
+                provenance: false,
                 ..fdt_build::CompileOptions::default()
             };
             let compiled = fdt_build::compile(&face, &opts);

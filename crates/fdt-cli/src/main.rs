@@ -209,6 +209,8 @@ fn build(a: &BuildArgs) -> i32 {
     };
     let opts = fdt_build::CompileOptions {
         threads: a.threads,
+        // Only a report reads why each vertex moves; the tables are the same without it.
+        provenance: a.report.is_some(),
         ..fdt_build::CompileOptions::default()
     };
     let spin = progress::spinner(a.quiet, &format!("modelling {}", model.name));

@@ -30,6 +30,11 @@ pub struct CompileOptions {
     pub high_level: bool,
     /// Number of worker threads (rayon's global pool when `None`). The output is the same for any.
     pub threads: Option<usize>,
+    /// Keep why each vertex moves (the vertex lists of [`Compiled::provenance`]), which reports
+    /// and `explain` read. Without it the records keep their region and notes but list no
+    /// vertices: a build that only writes tables saves an entry per table entry (≈ 1.4 GB on
+    /// a 2 M-vertex scan). The tables are the same either way.
+    pub provenance: bool,
 }
 
 impl Default for CompileOptions {
@@ -38,6 +43,7 @@ impl Default for CompileOptions {
             faps: None,
             high_level: true,
             threads: None,
+            provenance: true,
         }
     }
 }
@@ -237,13 +243,16 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
         tables: Vec::with_capacity(low.len()),
     };
     let mut low_provenance = Vec::with_capacity(low.len());
-    for o in low {
+    for mut o in low {
         low_tables.tables.push(o.table);
+        if !opts.provenance {
+            o.provenance.vertices = Vec::new();
+        }
         low_provenance.push(o.provenance);
     }
     let mut high: Vec<(FapTable, FapProvenance)> = Vec::new();
     if opts.high_level {
-        high_level(&ctx, &low_tables, &mut out, &mut high);
+        high_level(&ctx, &low_tables, opts.provenance, &mut out, &mut high);
     }
     let mut tables: Vec<(FapTable, FapProvenance)> = low_tables
         .tables
@@ -260,10 +269,11 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
 }
 
 /// Visemes and expressions from the low-level tables (the high-level modeler), with coverage
-/// and provenance.
+/// and provenance (its vertex lists when `vertices`).
 fn high_level(
     ctx: &Context,
     low: &FaceDefTables,
+    vertices: bool,
     out: &mut Compiled,
     tables: &mut Vec<(FapTable, FapProvenance)>,
 ) {
@@ -306,7 +316,8 @@ fn high_level(
                     def.number,
                     def.name
                 );
-                for m in &t.meshes {
+                let listed = if vertices { &t.meshes[..] } else { &[] };
+                for m in listed {
                     let target = Target::from(m.target.as_str());
                     for &v in &m.indices {
                         prov.vertices.push(VertexWhy {

@@ -226,7 +226,8 @@ pub fn blend_on_surface(
     skip: &BTreeSet<u32>,
     project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
 ) -> usize {
-    let top = if project.is_some() { 2.0 } else { 1.0 };
+    let has_projection = project.is_some();
+    let top = if has_projection { 2.0 } else { 1.0 };
     let project = |r: usize, d: DVec3| project.map_or(d, |p| p(r, d));
     let n = positions.len();
     let mut row = vec![usize::MAX; n];
@@ -245,12 +246,17 @@ pub fn blend_on_surface(
         .map(|(_, t)| t)
         .collect();
     let borders = paths.first().map_or(0, Vec::len);
-    let original: Vec<Vec<DVec3>> = paths.to_vec();
-    let on_surface: Vec<Vec<DVec3>> = safe
-        .iter()
-        .enumerate()
-        .map(|(r, s)| s.iter().map(|d| project(r, *d)).collect())
-        .collect();
+    // A row's path before its first blend step, kept only for the rows that blend: on a dense
+    // scan a copy of every path is gigabytes, and most rows never move.
+    let mut original: Vec<Option<Vec<DVec3>>> = vec![None; paths.len()];
+    // Without a projection the projected fallback is the fallback itself: no copy.
+    let projected: Option<Vec<Vec<DVec3>>> = has_projection.then(|| {
+        safe.iter()
+            .enumerate()
+            .map(|(r, s)| s.iter().map(|d| project(r, *d)).collect())
+            .collect()
+    });
+    let on_surface: &[Vec<DVec3>] = projected.as_deref().unwrap_or(safe);
     let mut lambda = vec![0.0f64; ids.len()];
     let rounds = (top / BLEND_STEP).ceil() as usize + 1;
     // The triangles of each row: after the first round only those with a corner that was
@@ -293,11 +299,12 @@ pub fn blend_on_surface(
             }
             lambda[r] = (lambda[r] + BLEND_STEP).min(top);
             let l = lambda[r];
-            let (Some(o), Some(s), Some(p)) = (original.get(r), safe.get(r), on_surface.get(r))
+            let (Some(path), Some(s), Some(p)) = (paths.get_mut(r), safe.get(r), on_surface.get(r))
             else {
                 continue;
             };
-            for (k, d) in paths[r].iter_mut().enumerate() {
+            let o = original[r].get_or_insert_with(|| path.clone());
+            for (k, d) in path.iter_mut().enumerate() {
                 if let (Some(a), Some(b), Some(c)) = (o.get(k), s.get(k), p.get(k)) {
                     *d = if l <= 1.0 {
                         project(r, a.lerp(*b, l))
@@ -354,6 +361,11 @@ pub fn unfold_paths(
     paths: &mut [Vec<DVec3>],
     skip: &BTreeSet<u32>,
 ) -> usize {
+    // Nothing turned is the common case: counted from the rows first, without the problem's
+    // copy of every path (the same count as the problem's own).
+    if turned_over_by_paths(positions, triangles, ids, paths, skip) == 0 {
+        return 0;
+    }
     let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
     // The last row of a vertex listed twice is the one that counts.
@@ -639,6 +651,57 @@ pub fn turned_over_by_offsets(
     problem.turned_over(&local)
 }
 
+/// How many triangles (those not in `skip`) turn over in some sample when the vertices `ids`
+/// move by `paths` (`paths[r][k]`: the offset of `ids[r]` in sample `k`, every path with one
+/// offset per sample; the last row of a vertex listed twice counts) and the rest stay:
+/// [`turned_over_by_offsets`] with those offsets, without an offset per mesh vertex and sample
+/// (on a dense scan, 64 borders of the whole mesh are gigabytes).
+pub fn turned_over_by_paths(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    paths: &[Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+) -> usize {
+    let n = positions.len();
+    let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
+    let mut row = vec![usize::MAX; n];
+    for (r, &v) in ids.iter().enumerate() {
+        if let Some(x) = row.get_mut(v as usize) {
+            *x = r;
+        }
+    }
+    let offset = |v: usize, k: usize| match row[v] {
+        usize::MAX => DVec3::ZERO,
+        r => paths
+            .get(r)
+            .and_then(|p| p.get(k))
+            .copied()
+            .unwrap_or(DVec3::ZERO),
+    };
+    triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, tri)| {
+            let tri = tri.map(|v| v as usize);
+            if !tri.iter().all(|&v| v < n) || tri.iter().all(|&v| row[v] == usize::MAX) {
+                return false;
+            }
+            if skip.contains(&(*t as u32)) {
+                return false;
+            }
+            // The same arithmetic as `ScaleProblem::turned_over` with every factor 1.
+            let p = tri.map(|v| positions[v]);
+            let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
+            let nn = n0.length_squared();
+            (0..samples).any(|k| {
+                let u = tri.map(|v| offset(v, k));
+                u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, [1.0; 3]) <= 0.0
+            })
+        })
+        .count()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -836,6 +899,34 @@ mod tests {
         let moved: Vec<f64> = paths.iter().map(|p| p[1].x / d.x).collect();
         assert_eq!(flips(&p, &t, &moved, d), 0);
         assert_ne!(paths[1], original[1], "the vertex left its stuck place");
+    }
+
+    #[test]
+    fn turned_triangles_counted_from_rows_are_those_of_the_dense_offsets() {
+        let (p, t) = strip(9);
+        // Every other vertex moves (one listed twice: its last row counts), some far enough
+        // to turn triangles over at some borders; one triangle is skipped.
+        let ids: Vec<u32> = vec![1, 3, 5, 7, 10, 12, 3];
+        let paths: Vec<Vec<DVec3>> = ids
+            .iter()
+            .enumerate()
+            .map(|(r, _)| {
+                (0..4)
+                    .map(|k| DVec3::new(0.07 * (k as f64) * (r as f64 - 2.5), 0.01 * k as f64, 0.0))
+                    .collect()
+            })
+            .collect();
+        let mut dense = vec![vec![DVec3::ZERO; p.len()]; 4];
+        for (r, &v) in ids.iter().enumerate() {
+            for (k, d) in paths[r].iter().enumerate() {
+                dense[k][v as usize] = *d;
+            }
+        }
+        for skip in [BTreeSet::new(), BTreeSet::from([2u32])] {
+            let want = turned_over_by_offsets(&p, &t, &dense, &vec![1.0; p.len()], &skip);
+            assert!(want > 0);
+            assert_eq!(turned_over_by_paths(&p, &t, &ids, &paths, &skip), want);
+        }
     }
 
     #[test]

@@ -118,9 +118,11 @@ pub fn compile_guarded(
         .map(|t| (t.fap_id, t))
         .collect();
     let kind = if fap_id == 1 { "viseme" } else { "expression" };
-    // The definitions are independent: build them in parallel, keep their notes in order.
+    // One definition at a time, each parallel inside (`combine_mesh`): a definition's samples
+    // are 64 offsets of every vertex it moves, gigabytes on a dense scan, so two at once
+    // would double the peak of the phase.
     let built: Vec<(Vec<String>, Option<FapTable>)> = defs
-        .par_iter()
+        .iter()
         .filter(|def| def.number != 0)
         .map(|def| {
             let mut notes = Vec::new();
@@ -342,6 +344,81 @@ fn guard_combination(
     changed
 }
 
+/// The exact offsets of the vertices `indices` (sorted, distinct; all below `size`) at every
+/// whole amplitude the decoder can be given: `exact[s][row] = Σ_j table_j(a_j · s / 63)`.
+///
+/// Tables come from this build and are valid; a malformed one adds nothing. Each part is read
+/// once, vertex by vertex, for all 64 amplitudes while its row is in cache; every offset is the
+/// decode rule's (`vertex_offset`, the bits `eval_mesh_table` gives) and each sum adds the
+/// parts in their order, so the result does not depend on the loop order or the threads.
+fn sampled_sums(parts: &[(&FaceDefMesh, f64)], indices: &[u32], size: usize) -> Vec<Vec<[f64; 3]>> {
+    let mut slot = vec![u32::MAX; size];
+    for (j, &i) in indices.iter().enumerate() {
+        slot[i as usize] = j as u32;
+    }
+    let mut exact: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
+    // The valid parts, with the amplitude of each whole `s` and whether their indices are
+    // sorted (as the modelers write them).
+    let valid: Vec<(&FaceDefMesh, usize, usize, Vec<f64>, bool)> = parts
+        .iter()
+        .filter_map(|(m, amp)| {
+            let n = m.interval_count();
+            let z = m.zero_index()?;
+            if n == 0 || m.validate().is_err() {
+                return None;
+            }
+            let fs: Vec<f64> = (0..=FULL)
+                .map(|s| amp * f64::from(s) / f64::from(FULL))
+                .collect();
+            Some((*m, n, z, fs, m.indices.is_sorted()))
+        })
+        .collect();
+    // In parallel over blocks of rows, each block of every amplitude's samples written by one
+    // worker; a row's sum adds the parts in their order, as one loop would.
+    let mut blocks: Vec<Vec<&mut [[f64; 3]]>> = Vec::new();
+    for e in exact.iter_mut() {
+        for (b, piece) in e.chunks_mut(ROW_BLOCK).enumerate() {
+            if b == blocks.len() {
+                blocks.push(Vec::with_capacity(FULL as usize + 1));
+            }
+            blocks[b].push(piece);
+        }
+    }
+    blocks.into_par_iter().enumerate().for_each(|(b, mut at)| {
+        let (lo, hi) = (b * ROW_BLOCK, (b + 1) * ROW_BLOCK);
+        // The block's vertices are `indices[lo..hi]` (slots follow the sorted indices).
+        let (first, last) = (indices[lo], indices[hi.min(indices.len()) - 1]);
+        for (m, n, z, fs, sorted) in &valid {
+            // A part's rows for these vertices: a range where its indices are sorted, else
+            // every row, filtered.
+            let rows = if *sorted {
+                m.indices.partition_point(|i| *i < first)..m.indices.partition_point(|i| *i <= last)
+            } else {
+                0..m.indices.len()
+            };
+            for r in rows {
+                let i = m.indices[r];
+                let Some(&j) = slot.get(i as usize).filter(|j| **j != u32::MAX) else {
+                    continue;
+                };
+                let j = j as usize;
+                if j < lo || j >= hi {
+                    continue;
+                }
+                let row = &m.displacements[r * n..(r + 1) * n];
+                for (e, f) in at.iter_mut().zip(fs) {
+                    let o = vertex_offset(&m.borders, *z, row, *f);
+                    let acc = &mut e[j - lo];
+                    for c in 0..3 {
+                        acc[c] += o[c];
+                    }
+                }
+            }
+        }
+    });
+    exact
+}
+
 /// The combined table of one mesh, or `None` when nothing moves.
 fn combine_mesh(
     target: &str,
@@ -361,62 +438,33 @@ fn combine_mesh(
         .collect();
     indices.sort_unstable();
     indices.dedup();
-    // Exact offsets at every whole amplitude the decoder can be given: Σ_j table_j(a_j · s / 63).
-    // Tables come from this build and are valid; a malformed one adds nothing. Each part is
-    // read once, vertex by vertex, for all 64 amplitudes while its row is in cache; every
-    // offset is the decode rule's (`vertex_offset`, the bits `eval_mesh_table` gives) and each
-    // amplitude's sum adds the parts in the same order, so the result does not depend on the
-    // loop order.
-    let mut slot = vec![u32::MAX; size];
-    for (j, &i) in indices.iter().enumerate() {
-        slot[i as usize] = j as u32;
-    }
-    let mut exact: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
-    for (m, amp) in parts {
-        let n = m.interval_count();
-        let Some(z) = m.zero_index() else { continue };
-        if n == 0 || m.validate().is_err() {
-            continue;
-        }
-        let fs: Vec<f64> = (0..=FULL)
-            .map(|s| amp * f64::from(s) / f64::from(FULL))
-            .collect();
-        for (row, &i) in m.displacements.chunks_exact(n).zip(&m.indices) {
-            let Some(&j) = slot.get(i as usize).filter(|j| **j != u32::MAX) else {
-                continue;
-            };
-            for (e, f) in exact.iter_mut().zip(&fs) {
-                let o = vertex_offset(&m.borders, z, row, *f);
-                let acc = &mut e[j as usize];
-                for c in 0..3 {
-                    acc[c] += o[c];
-                }
-            }
-        }
-    }
+    let mut exact = sampled_sums(parts, &indices, size);
     if let Some((shape, fixed)) = guard {
         *guarded = guard_combination(&indices, &mut exact, shape, fixed);
     }
+    // A maximum is the same in any order (NaN is ignored by `f64::max` either way).
     let full_max = exact
-        .iter()
-        .flatten()
-        .map(|d| norm(*d))
-        .fold(0.0_f64, f64::max);
+        .par_iter()
+        .flat_map_iter(|e| e.iter().map(|d| norm(*d)))
+        .reduce(|| 0.0_f64, f64::max);
     if full_max <= 0.0 || full_max.is_nan() {
         return None;
     }
     let tol = tolerance * full_max;
     let borders = integer_borders(&exact, tol);
     let n = borders.len() - 1;
-    let mut displacements = Vec::with_capacity(indices.len() * n);
-    for (v, _) in indices.iter().enumerate() {
-        for w in borders.windows(2) {
-            let (a, b) = (w[0] as usize, w[1] as usize);
-            let width = (b - a) as f64;
-            let d = [0, 1, 2].map(|c| ((exact[b][v][c] - exact[a][v][c]) / width) as f32);
-            displacements.push(d);
-        }
-    }
+    let mut displacements = vec![[0.0f32; 3]; indices.len() * n];
+    displacements
+        .par_chunks_mut(n)
+        .enumerate()
+        .with_min_len(ROW_BLOCK)
+        .for_each(|(v, out)| {
+            for (d, w) in out.iter_mut().zip(borders.windows(2)) {
+                let (a, b) = (w[0] as usize, w[1] as usize);
+                let width = (b - a) as f64;
+                *d = [0, 1, 2].map(|c| ((exact[b][v][c] - exact[a][v][c]) / width) as f32);
+            }
+        });
     Some(FaceDefMesh {
         target: target.to_string(),
         borders,
@@ -424,6 +472,9 @@ fn combine_mesh(
         displacements,
     })
 }
+
+/// Rows per block of the parallel loops over a combination's vertices.
+const ROW_BLOCK: usize = 4096;
 
 fn norm(d: [f64; 3]) -> f64 {
     (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
@@ -441,15 +492,17 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         let mut worst = (0.0_f64, a);
         for s in a + 1..b {
             let t = f64::from(s - a) / f64::from(b - a);
+            // In parallel over the vertices: a maximum does not depend on the order.
             let e = exact[s as usize]
-                .iter()
+                .par_iter()
                 .enumerate()
+                .with_min_len(ROW_BLOCK)
                 .map(|(v, x)| {
                     let pa = exact[a as usize][v];
                     let pb = exact[b as usize][v];
                     norm([0, 1, 2].map(|c| pa[c] + (pb[c] - pa[c]) * t - x[c]))
                 })
-                .fold(0.0_f64, f64::max);
+                .reduce(|| 0.0_f64, f64::max);
             if e > worst.0 {
                 worst = (e, s);
             }
@@ -472,4 +525,148 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
         errs.splice(pos - 1..pos, [err(a, at), err(at, b)]);
     }
     borders
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A deterministic stream of numbers in [-1, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 52) as f64 - 1.0
+        }
+    }
+
+    /// A part over every `step`-th vertex from `first` below `size`, reversed when `reverse`.
+    fn part(
+        rng: &mut Lcg,
+        borders: Vec<i32>,
+        first: u32,
+        step: u32,
+        size: u32,
+        reverse: bool,
+    ) -> FaceDefMesh {
+        let mut indices: Vec<u32> = (first..size).step_by(step as usize).collect();
+        if reverse {
+            indices.reverse();
+        }
+        let n = borders.len() - 1;
+        let displacements = (0..indices.len() * n)
+            .map(|_| [0, 1, 2].map(|_| (rng.next() * 1e-3) as f32))
+            .collect();
+        FaceDefMesh {
+            target: "skin".into(),
+            borders,
+            indices,
+            displacements,
+        }
+    }
+
+    /// The sums as one loop over the parts, rows and amplitudes makes them.
+    fn sums_in_one_loop(parts: &[(&FaceDefMesh, f64)], indices: &[u32]) -> Vec<Vec<[f64; 3]>> {
+        let mut exact = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
+        for (m, amp) in parts {
+            let (n, z) = (m.interval_count(), m.zero_index().unwrap());
+            for (row, &i) in m.displacements.chunks_exact(n).zip(&m.indices) {
+                let j = indices.binary_search(&i).unwrap();
+                for (s, e) in exact.iter_mut().enumerate() {
+                    let f = amp * s as f64 / f64::from(FULL);
+                    let o = vertex_offset(&m.borders, z, row, f);
+                    for c in 0..3 {
+                        e[j][c] += o[c];
+                    }
+                }
+            }
+        }
+        exact
+    }
+
+    #[test]
+    fn sampled_sums_in_blocks_are_those_of_one_loop_bit_for_bit() {
+        // More rows than a few blocks, parts that start and end inside blocks, one with its
+        // indices in descending order.
+        let mut rng = Lcg(7);
+        let size = 3 * ROW_BLOCK as u32 + 1234;
+        let parts = [
+            part(&mut rng, vec![-400, -90, 0, 120, 700], 0, 1, size, false),
+            part(&mut rng, vec![0, 35, 300, 1080], 5, 3, size - 700, false),
+            part(&mut rng, vec![-600, 0, 600], 2, 2, size, true),
+        ];
+        let used: Vec<(&FaceDefMesh, f64)> = parts.iter().zip([0.7, -1.3, 0.25]).collect();
+        let mut indices: Vec<u32> = parts.iter().flat_map(|m| m.indices.clone()).collect();
+        indices.sort_unstable();
+        indices.dedup();
+        let want = sums_in_one_loop(&used, &indices);
+        for threads in [1, 3] {
+            let got = crate::in_pool(Some(threads), || {
+                sampled_sums(&used, &indices, size as usize)
+            });
+            assert!(got == want, "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn parallel_borders_are_those_of_one_loop() {
+        // The worst error of an interval as one loop takes it, with the same splitting rule.
+        fn in_one_loop(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
+            let err = |a: i32, b: i32| -> (f64, i32) {
+                let mut worst = (0.0_f64, a);
+                for s in a + 1..b {
+                    let t = f64::from(s - a) / f64::from(b - a);
+                    let e = exact[s as usize]
+                        .iter()
+                        .enumerate()
+                        .map(|(v, x)| {
+                            let (pa, pb) = (exact[a as usize][v], exact[b as usize][v]);
+                            norm([0, 1, 2].map(|c| pa[c] + (pb[c] - pa[c]) * t - x[c]))
+                        })
+                        .fold(0.0_f64, f64::max);
+                    if e > worst.0 {
+                        worst = (e, s);
+                    }
+                }
+                worst
+            };
+            let mut borders = vec![0, FULL];
+            loop {
+                let worst = borders.windows(2).map(|w| err(w[0], w[1])).fold(
+                    None,
+                    |best: Option<(f64, i32)>, (e, at)| {
+                        if e > tol && best.is_none_or(|(x, _)| e > x) {
+                            Some((e, at))
+                        } else {
+                            best
+                        }
+                    },
+                );
+                let Some((_, at)) = worst else { break };
+                let pos = borders.partition_point(|b| *b < at);
+                borders.insert(pos, at);
+            }
+            borders
+        }
+        let mut rng = Lcg(11);
+        let parts = [
+            part(&mut rng, vec![0, 5, 9, 20, 33, 40, 63], 0, 1, 20_000, false),
+            part(&mut rng, vec![0, 17, 44, 63], 1, 2, 20_000, false),
+        ];
+        let used: Vec<(&FaceDefMesh, f64)> = parts.iter().zip([63.0, 40.0]).collect();
+        let indices: Vec<u32> = (0..20_000).collect();
+        let exact = sampled_sums(&used, &indices, 20_000);
+        for tol in [1e-4, 3e-3, 2e-2] {
+            let want = in_one_loop(&exact, tol);
+            assert!(want.len() > 2, "{tol}: {want:?}");
+            for threads in [1, 2] {
+                let got = crate::in_pool(Some(threads), || integer_borders(&exact, tol));
+                assert_eq!(got, want, "{tol}, {threads} threads");
+            }
+        }
+    }
 }

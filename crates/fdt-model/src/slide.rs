@@ -566,28 +566,6 @@ fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -
     worst
 }
 
-/// How many triangles (openings in `skip` left out) turn over at some border when the
-/// vertices `ids` move by `paths` (one offset per border).
-fn turned_at_borders(
-    n: usize,
-    positions: &[DVec3],
-    triangles: &[[u32; 3]],
-    ids: &[u32],
-    paths: &[Vec<DVec3>],
-    skip: &std::collections::BTreeSet<u32>,
-) -> usize {
-    let borders = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let mut offsets = vec![vec![DVec3::ZERO; n]; borders];
-    for (r, &v) in ids.iter().enumerate() {
-        for (k, d) in paths[r].iter().enumerate() {
-            if let Some(o) = offsets[k].get_mut(v as usize) {
-                *o = *d;
-            }
-        }
-    }
-    fold::turned_over_by_offsets(positions, triangles, &offsets, &vec![1.0; n], skip)
-}
-
 /// Builds a sliding FAP.
 pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotImplemented> {
     if entry.axis == Axis::Z {
@@ -731,9 +709,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let mut ids = Vec::with_capacity(verts.len());
         let mut fixed = Vec::with_capacity(verts.len());
         let mut surface_paths = Vec::with_capacity(verts.len());
-        let mut safe_paths = Vec::with_capacity(verts.len());
-        let mut steady_paths = Vec::with_capacity(verts.len());
-        for (v, t) in verts.iter().zip(&tracks) {
+        // The tracks go as their paths are made: on a dense scan each is kilobytes.
+        for (v, t) in verts.iter().zip(tracks) {
             let q = g.face[v.vertex as usize];
             let is_fp = fp.is_some_and(|(x, _)| x == v.vertex);
             let w = if is_fp { 1.0 } else { v.weight };
@@ -746,24 +723,26 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     .map(|((b, z), off)| off.unwrap_or_else(|| xy(*b).extend(z - q.z)))
                     .collect::<Vec<DVec3>>(),
             );
-            // The fold-free fallback: the vertex follows the FP's own depth change by its
-            // weight, a common displacement vector that the fold guard has cleared.
-            safe_paths.push(
-                borders
-                    .iter()
-                    .map(|b| xy(*b).extend(w * (path.z(f64::from(*b)) - start.z)))
-                    .collect::<Vec<DVec3>>(),
-            );
-            steady_paths.push(
-                borders
-                    .iter()
-                    .zip(&steady_z)
-                    .map(|(b, z)| xy(*b).extend(w * (z - start.z)))
-                    .collect::<Vec<DVec3>>(),
-            );
             ids.push(v.vertex);
             fixed.push(is_fp);
         }
+        // The fold-free fallbacks: every vertex follows the FP's depth change (`depths`, per
+        // border) by its weight, a common displacement vector that the fold guard has
+        // cleared. Made when a guard needs them, one at a time.
+        let fallback = |depths: &[f64]| -> Vec<Vec<DVec3>> {
+            verts
+                .iter()
+                .zip(&fixed)
+                .map(|(v, is_fp)| {
+                    let w = if *is_fp { 1.0 } else { v.weight };
+                    borders
+                        .iter()
+                        .zip(depths)
+                        .map(|(b, z)| (dir * (w * f64::from(*b) * unit)).extend(w * (z - start.z)))
+                        .collect()
+                })
+                .collect()
+        };
         let skip = ctx.openings(*m);
         let surf = g.surface();
         let hint = std::cell::Cell::new(None);
@@ -779,47 +758,54 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let on_surface = ON_SURFACE_BLEND
             .contains(&fap)
             .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3);
-        // Blends towards a fallback and unfolds what is left; returns the vertices changed
-        // and how many triangles still turn at some border.
-        let guard = |paths: &mut Vec<Vec<DVec3>>, safe: &[Vec<DVec3>]| -> (usize, usize) {
+        // Blends towards the fallback of `depths` and unfolds what is left; returns the
+        // vertices changed and how many triangles still turn at some border.
+        let guard = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64]| -> (usize, usize) {
+            let safe = fallback(depths);
             let mut changed = fold::blend_on_surface(
                 &g.face,
                 &g.triangles,
                 &ids,
                 &fixed,
                 paths,
-                safe,
+                &safe,
                 skip,
                 on_surface,
             );
+            drop(safe);
             changed += fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip);
             (
                 changed,
-                turned_at_borders(g.face.len(), &g.face, &g.triangles, &ids, paths, skip),
+                fold::turned_over_by_paths(&g.face, &g.triangles, &ids, paths, skip),
             )
         };
-        let mut steady = surface_paths.clone();
-        let (changed, turned) = guard(&mut surface_paths, &safe_paths);
-        unfolded += if steady_z != exact_z {
-            // Where the FP's path has a cliff (the step from the lip line onto the lip's
-            // front), the steady fallback keeps the region on the skin; it is kept when it
-            // turns no more triangles.
-            let (c2, t2) = guard(&mut steady, &steady_paths);
-            let fp_move: Vec<f64> = borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
-            let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
-            if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
-                surface_paths = steady;
-                c2
-            } else {
-                changed
+        // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
+        // the steady fallback is tried from the same surface paths: only there they are copied.
+        let steady = (steady_z != exact_z).then(|| surface_paths.clone());
+        let (changed, turned) = guard(&mut surface_paths, &exact_z);
+        unfolded += match steady {
+            Some(mut steady) => {
+                // It keeps the region on the skin; it is kept when it turns no more triangles.
+                let (c2, t2) = guard(&mut steady, &steady_z);
+                let fp_move: Vec<f64> =
+                    borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
+                let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
+                if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
+                    surface_paths = steady;
+                    c2
+                } else {
+                    changed
+                }
             }
-        } else {
-            changed
+            None => changed,
         };
-        let paths: Vec<Vec<DVec3>> = surface_paths
-            .iter()
-            .map(|p| p.iter().map(|d| frame.dir_to_world(*d)).collect())
-            .collect();
+        // To world directions in place: the table is made from these.
+        let mut paths = surface_paths;
+        for p in &mut paths {
+            for d in p.iter_mut() {
+                *d = frame.dir_to_world(*d);
+            }
+        }
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
             // Each vertex's weight by index (the first entry of a vertex, as a search would).
             let mut weight_of: BTreeMap<u32, f64> = BTreeMap::new();

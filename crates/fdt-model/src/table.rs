@@ -32,8 +32,10 @@ pub fn mesh_table(
     let n = borders.len();
     let mut order: Vec<usize> = (0..vertices.len()).collect();
     order.sort_by_key(|&i| vertices[i]);
-    let mut indices = Vec::new();
-    let mut displacements = Vec::new();
+    // Sized for every vertex and trimmed at the end: a table lives until it is written, and a
+    // vector grown by doubling can hold twice its length.
+    let mut indices = Vec::with_capacity(vertices.len());
+    let mut displacements = Vec::with_capacity(vertices.len() * (n - 1));
     let mut last = None;
     for i in order {
         let path = &paths[i];
@@ -57,6 +59,8 @@ pub fn mesh_table(
     if indices.is_empty() {
         return None;
     }
+    indices.shrink_to_fit();
+    displacements.shrink_to_fit();
     Some(FaceDefMesh {
         target: mesh.target.clone(),
         borders: borders.to_vec(),

@@ -44,6 +44,7 @@ fn only(faps: &[u8]) -> CompileOptions {
         faps: Some(faps.to_vec()),
         high_level: false,
         threads: Some(1),
+        provenance: true,
     }
 }
 

@@ -361,6 +361,7 @@ fn output_is_the_same_for_any_thread_count() {
                 faps: faps.clone(),
                 high_level: false,
                 threads: Some(threads),
+                provenance: true,
             },
         )
     };

@@ -15,6 +15,7 @@ fn run(model: &fdt_semantics::FaceModel, faps: &[u8]) -> fdt_model::Compiled {
             faps: Some(faps.to_vec()),
             high_level: false,
             threads: Some(1),
+            provenance: true,
         },
     )
 }

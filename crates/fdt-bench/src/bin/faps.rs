@@ -58,6 +58,7 @@ fn main() -> ExitCode {
             faps: Some(vec![fap]),
             high_level: false,
             threads: Some(1),
+            provenance: false,
         };
         let (start, cpu0) = (Instant::now(), cpu_seconds());
         let compiled = fdt_build::compile(&model, &opts);

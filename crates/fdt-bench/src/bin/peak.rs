@@ -70,7 +70,12 @@ fn main() -> ExitCode {
         let before = alloc::live();
         alloc::reset_peak();
         let model = stages::load(&files.obj, &files.semantics)?;
-        let compiled = fdt_build::compile(&model, &stages::compile_options(None));
+        // As `fdt-build` builds without a report: no provenance vertex lists.
+        let opts = fdt_build::CompileOptions {
+            provenance: false,
+            ..stages::compile_options(None)
+        };
+        let compiled = fdt_build::compile(&model, &opts);
         let bytes = stages::render(&model, &compiled, fdt_build::Format::Fdt)?;
         let peak = alloc::peak().saturating_sub(before);
         let input = std::fs::metadata(&files.obj)
