@@ -223,8 +223,12 @@ fn build(a: &BuildArgs) -> i32 {
         };
         print_diagnostics(&session, a.quiet);
         let mut out = std::io::stdout().lock();
-        if let Err(e) = out.write_all(&bytes).and_then(|()| out.flush()) {
-            return usage_error(&format!("cannot write to standard output: {e}"));
+        match out.write_all(&bytes).and_then(|()| out.flush()) {
+            // The reader took what it wanted (`| head`): not an error of this build.
+            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                return usage_error(&format!("cannot write to standard output: {e}"));
+            }
+            _ => {}
         }
         bytes.len() as u64
     } else {

@@ -225,3 +225,49 @@ fn inspect_reads_what_build_wrote() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Runs the binary with its standard output a pipe whose reading end is closed before the
+/// output comes (`fdt-build … | head -c0`): the exit code and what it said on stderr.
+fn run_into_closed_pipe(args: &[&std::ffi::OsStr]) -> (Option<i32>, String) {
+    use std::process::Stdio;
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("fdt-build"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("runs");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("waits");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn a_reader_that_stops_early_is_not_an_error() {
+    let (m, s) = small_head();
+    let dir = tempfile::tempdir().unwrap();
+    let fdt = dir.path().join("head.fdt");
+    assert!(build(&m, &s, &fdt, &["-q"]).status.success());
+    let cases: [Vec<&std::ffi::OsStr>; 3] = [
+        // A build to standard output (megabytes of BIFS text).
+        vec![
+            m.as_os_str(),
+            s.as_os_str(),
+            "-o".as_ref(),
+            "-".as_ref(),
+            "--format".as_ref(),
+            "bt".as_ref(),
+            "-q".as_ref(),
+        ],
+        vec!["inspect".as_ref(), fdt.as_os_str()],
+        vec!["check".as_ref(), m.as_os_str(), s.as_os_str()],
+    ];
+    for args in cases {
+        let (code, stderr) = run_into_closed_pipe(&args);
+        assert_eq!(code, Some(0), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("Broken pipe"), "{args:?}: {stderr}");
+    }
+}
