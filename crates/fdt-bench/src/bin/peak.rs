@@ -66,27 +66,31 @@ fn main() -> ExitCode {
                 mb(s.peak_heap)
             );
         }
-        // The whole build as one process would run it: load, compile, write the .fdt.
+        // The whole build as `fdt-build` runs it without a report: load, compile (no
+        // provenance vertex lists), stream the .fdt into its file.
         let before = alloc::live();
         alloc::reset_peak();
         let model = stages::load(&files.obj, &files.semantics)?;
-        // As `fdt-build` builds without a report: no provenance vertex lists.
         let opts = fdt_build::CompileOptions {
             provenance: false,
             ..stages::compile_options(None)
         };
         let compiled = fdt_build::compile(&model, &opts);
-        let bytes = stages::render(&model, &compiled, fdt_build::Format::Fdt)?;
+        let out = dir.join("build.fdt");
+        let written =
+            fdt_build::write_output(&model, &compiled, fdt_build::Format::Fdt, &out, [0; 32])
+                .map_err(|f| fdt_bench::face::FaceError::Model(format!("{f:?}")))?;
         let peak = alloc::peak().saturating_sub(before);
         let input = std::fs::metadata(&files.obj)
             .map(|m| m.len() as usize)
             .unwrap_or(0);
+        let written = written as usize;
         println!(
             "build to .fdt: heap peak {:.1} MB = {:.2} × (input {:.1} MB + output {:.1} MB)",
             mb(peak),
-            peak as f64 / (input + bytes.len()) as f64,
+            peak as f64 / (input + written) as f64,
             mb(input),
-            mb(bytes.len())
+            mb(written)
         );
         Ok(())
     };
