@@ -12,7 +12,6 @@ use fdt_bench::face::BaseFace;
 use fdt_model::metrics::{self, single};
 use fdt_model::{CompileOptions, Context, compile};
 use fdt_table::Evaluator;
-use std::collections::BTreeSet;
 
 /// Triangles turned over at the two range ends together, per FAP, on the 5k face today.
 const KNOWN: &[(u8, usize)] = &[
@@ -45,15 +44,7 @@ fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
     );
     let ctx = Context::new(m);
     let ev = Evaluator::new(&c.tables);
-    let skip: BTreeSet<_> = ctx
-        .role_meshes("skin")
-        .into_iter()
-        .flat_map(|s| {
-            metrics::face_openings(&ctx, s)
-                .into_iter()
-                .map(move |t| (s, t))
-        })
-        .collect();
+    let skip = metrics::skin_openings(&ctx);
     let before = metrics::neutral(&ctx);
     let mut worse = Vec::new();
     let mut now = Vec::new();

@@ -131,11 +131,18 @@ fn usage_error(msg: &str) -> i32 {
 /// Writes `text` to standard output and returns `code`; 2 if the write fails. A reader that
 /// closed the pipe early (`| head`) is not a failure.
 fn emit(text: &str, code: i32) -> i32 {
+    write_stdout(text.as_bytes()).map_or_else(|failed| failed, |()| code)
+}
+
+/// Writes `bytes` to standard output; `Err` carries the exit code of a write that failed. A
+/// reader that stops early (`| head`) took what it wanted: not an error.
+fn write_stdout(bytes: &[u8]) -> Result<(), i32> {
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Ok(()) => code,
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => code,
-        Err(e) => usage_error(&format!("cannot write to standard output: {e}")),
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(usage_error(&format!(
+            "cannot write to standard output: {e}"
+        ))),
+        _ => Ok(()),
     }
 }
 
@@ -222,13 +229,8 @@ fn build(a: &BuildArgs) -> i32 {
             Err(f) => return report_failure(&session, &f, a.quiet),
         };
         print_diagnostics(&session, a.quiet);
-        let mut out = std::io::stdout().lock();
-        match out.write_all(&bytes).and_then(|()| out.flush()) {
-            // The reader took what it wanted (`| head`): not an error of this build.
-            Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                return usage_error(&format!("cannot write to standard output: {e}"));
-            }
-            _ => {}
+        if let Err(failed) = write_stdout(&bytes) {
+            return failed;
         }
         bytes.len() as u64
     } else {

@@ -230,12 +230,7 @@ pub fn blend_on_surface(
     let top = if has_projection { 2.0 } else { 1.0 };
     let project = |r: usize, d: DVec3| project.map_or(d, |p| p(r, d));
     let n = positions.len();
-    let mut row = vec![usize::MAX; n];
-    for (r, &v) in ids.iter().enumerate() {
-        if let Some(x) = row.get_mut(v as usize) {
-            *x = r;
-        }
-    }
+    let row = rows(ids, n);
     // The group's triangles (the cheap test first: most of the mesh is outside the group).
     let tris: Vec<[usize; 3]> = triangles
         .iter()
@@ -352,7 +347,7 @@ pub const MIN_PATH_ORIENTATION: f64 = 0.1;
 /// scaled by a factor of its own ([`limit_scales`], every border alike) until no triangle keeps
 /// less than [`MIN_PATH_ORIENTATION`] of its orientation. `fixed` rows (the FP) keep their
 /// paths. The paths change only when that folds fewer triangles. Returns how many paths
-/// changed.
+/// changed and how many triangles are still turned over.
 pub fn unfold_paths(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -360,42 +355,28 @@ pub fn unfold_paths(
     fixed: &[bool],
     paths: &mut [Vec<DVec3>],
     skip: &BTreeSet<u32>,
-) -> usize {
-    // Nothing turned is the common case: counted from the rows first, without the problem's
-    // copy of every path (the same count as the problem's own).
-    if turned_over_by_paths(positions, triangles, ids, paths, skip) == 0 {
-        return 0;
+) -> Unfolded {
+    // Nothing turned is the common case: counted from the rows, without the problem's copy
+    // of every path (the same count as the problem's own).
+    let before = turned_over_by_paths(positions, triangles, ids, paths, skip);
+    let unchanged = Unfolded {
+        changed: 0,
+        turned: before,
+    };
+    if before == 0 {
+        return unchanged;
     }
     let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
     // The last row of a vertex listed twice is the one that counts.
-    let mut row = vec![usize::MAX; n];
-    for (r, &v) in ids.iter().enumerate() {
-        if let Some(x) = row.get_mut(v as usize) {
-            *x = r;
-        }
-    }
+    let row = rows(ids, n);
     let problem = ScaleProblem::new(positions, triangles, skip, samples, n, |v, k| {
-        match row[v] {
-            usize::MAX => None,
-            r => Some((
-                paths
-                    .get(r)
-                    .and_then(|p| p.get(k))
-                    .copied()
-                    .unwrap_or(DVec3::ZERO),
-                !fixed.get(r).copied().unwrap_or(true),
-            )),
-        }
+        row_offset(&row, paths, v, k).map(|d| (d, !fixed.get(row[v]).copied().unwrap_or(true)))
     });
     let mut scale = vec![1.0; problem.vertex.len()];
-    let before = problem.turned_over(&scale);
-    if before == 0 {
-        return 0;
-    }
     let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
     if after >= before {
-        return 0;
+        return unchanged;
     }
     let mut factor = vec![1.0; n];
     for (l, &v) in problem.vertex.iter().enumerate() {
@@ -415,7 +396,48 @@ pub fn unfold_paths(
             }
         }
     }
-    changed
+    // The problem counts the scaled offsets with the arithmetic of `turned_over_by_paths`.
+    Unfolded {
+        changed,
+        turned: after,
+    }
+}
+
+/// What [`unfold_paths`] did: how many paths it scaled, and how many triangles the paths
+/// still turn over at some border.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unfolded {
+    /// Paths changed.
+    pub changed: usize,
+    /// Triangles (outside `skip`) still turned over at some border.
+    pub turned: usize,
+}
+
+/// The row of each mesh vertex among `ids` (the last, for a vertex listed twice), or
+/// `usize::MAX` for a vertex not listed; `n` mesh vertices.
+fn rows(ids: &[u32], n: usize) -> Vec<usize> {
+    let mut row = vec![usize::MAX; n];
+    for (r, &v) in ids.iter().enumerate() {
+        if let Some(x) = row.get_mut(v as usize) {
+            *x = r;
+        }
+    }
+    row
+}
+
+/// Mesh vertex `v`'s offset in sample `k` by its row's path (zero past the path's end), or
+/// `None` for a vertex without a row.
+fn row_offset(row: &[usize], paths: &[Vec<DVec3>], v: usize, k: usize) -> Option<DVec3> {
+    match row[v] {
+        usize::MAX => None,
+        r => Some(
+            paths
+                .get(r)
+                .and_then(|p| p.get(k))
+                .copied()
+                .unwrap_or(DVec3::ZERO),
+        ),
+    }
 }
 
 /// The largest factor [`limit_scales`] gives an offset.
@@ -665,20 +687,8 @@ pub fn turned_over_by_paths(
 ) -> usize {
     let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let mut row = vec![usize::MAX; n];
-    for (r, &v) in ids.iter().enumerate() {
-        if let Some(x) = row.get_mut(v as usize) {
-            *x = r;
-        }
-    }
-    let offset = |v: usize, k: usize| match row[v] {
-        usize::MAX => DVec3::ZERO,
-        r => paths
-            .get(r)
-            .and_then(|p| p.get(k))
-            .copied()
-            .unwrap_or(DVec3::ZERO),
-    };
+    let row = rows(ids, n);
+    let offset = |v: usize, k: usize| row_offset(&row, paths, v, k).unwrap_or(DVec3::ZERO);
     triangles
         .iter()
         .enumerate()

@@ -184,6 +184,15 @@ pub fn face_openings(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
     ctx.openings(mesh).clone()
 }
 
+/// [`face_openings`] of every skin mesh, as (mesh, triangle): the triangles that close the
+/// mouth and the eyes, which the fold checks leave out (they are not skin).
+pub fn skin_openings(ctx: &Context) -> BTreeSet<(MeshId, u32)> {
+    ctx.role_meshes("skin")
+        .into_iter()
+        .flat_map(|m| ctx.openings(m).iter().map(move |&t| (m, t)))
+        .collect()
+}
+
 /// [`face_openings`] worked out from the contours (what [`Context::openings`] caches).
 pub(crate) fn opening_triangles_of_face(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
     let f = |g, i| FpId::new(g, i);

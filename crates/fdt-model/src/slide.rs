@@ -762,7 +762,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // vertices changed and how many triangles still turn at some border.
         let guard = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64]| -> (usize, usize) {
             let safe = fallback(depths);
-            let mut changed = fold::blend_on_surface(
+            let changed = fold::blend_on_surface(
                 &g.face,
                 &g.triangles,
                 &ids,
@@ -773,11 +773,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 on_surface,
             );
             drop(safe);
-            changed += fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip);
-            (
-                changed,
-                fold::turned_over_by_paths(&g.face, &g.triangles, &ids, paths, skip),
-            )
+            let left = fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip);
+            (changed + left.changed, left.turned)
         };
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.

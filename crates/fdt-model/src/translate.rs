@@ -136,7 +136,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .collect();
         let skip = crate::metrics::face_openings(ctx, m);
         let unfolded =
-            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, &skip);
+            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, &skip)
+                .changed;
         if unfolded > 0 {
             notes.push(format!(
                 "{unfolded} vertices of `{}` move less (or more) than their weight says, where the paths would fold a triangle",

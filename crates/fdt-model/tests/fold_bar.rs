@@ -4,10 +4,8 @@
 
 use fdt_model::metrics::{self, single};
 use fdt_model::{CompileOptions, Compiled, Context, compile};
-use fdt_scene::MeshId;
 use fdt_semantics::FaceModel;
 use fdt_table::{Evaluator, ExpressionBlend, FapValues, VisemeBlend};
-use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 fn load(model: &str, semantics: &str) -> FaceModel {
@@ -18,22 +16,11 @@ fn load(model: &str, semantics: &str) -> FaceModel {
     fdt_semantics::resolve(scene, &sem, &sources).unwrap().0
 }
 
-fn openings(ctx: &Context) -> BTreeSet<(MeshId, u32)> {
-    ctx.role_meshes("skin")
-        .into_iter()
-        .flat_map(|s| {
-            metrics::face_openings(ctx, s)
-                .into_iter()
-                .map(move |t| (s, t))
-        })
-        .collect()
-}
-
 /// (what, flips) for every FAP end and every viseme and expression that folds something.
 fn census(m: &FaceModel, c: &Compiled) -> Vec<(String, usize)> {
     let ctx = Context::new(m);
     let ev = Evaluator::new(&c.tables);
-    let skip = openings(&ctx);
+    let skip = metrics::skin_openings(&ctx);
     let before = metrics::neutral(&ctx);
     let mut out = Vec::new();
     let mut count = |what: String, faps: &FapValues| {
@@ -194,7 +181,7 @@ fn xface_joy_frame_24_folds_nothing() {
         }
         let before = metrics::neutral(&ctx);
         let after = metrics::deform(&ctx, &ev, &v);
-        let n = metrics::normal_flips(&ctx, &before, &after, &openings(&ctx)).len();
+        let n = metrics::normal_flips(&ctx, &before, &after, &metrics::skin_openings(&ctx)).len();
         assert!(
             n <= known,
             "{model}: joy frame 24 folds {n} (known {known})"
@@ -203,7 +190,8 @@ fn xface_joy_frame_24_folds_nothing() {
         for (f, a) in vals {
             let after = metrics::deform(&ctx, &ev, &single(*f, *a));
             assert!(
-                metrics::normal_flips(&ctx, &before, &after, &openings(&ctx)).is_empty(),
+                metrics::normal_flips(&ctx, &before, &after, &metrics::skin_openings(&ctx))
+                    .is_empty(),
                 "{model}: FAP {f} at {a}"
             );
         }

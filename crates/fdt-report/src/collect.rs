@@ -26,14 +26,7 @@ pub fn collect(model: &FaceModel, compiled: &Compiled, gate: &Gate) -> Report {
     let ctx = Context::new(model);
     let eval = Evaluator::new(&compiled.tables);
     let skin = ctx.role_meshes("skin");
-    let skip: BTreeSet<(MeshId, u32)> = skin
-        .iter()
-        .flat_map(|&m| {
-            metrics::face_openings(&ctx, m)
-                .into_iter()
-                .map(move |t| (m, t))
-        })
-        .collect();
+    let skip = metrics::skin_openings(&ctx);
     let neutral = metrics::neutral(&ctx);
     let openings = Openings::new(&ctx, &skin);
     let mirror_map = skin

@@ -227,15 +227,7 @@ pub fn draw(model: &FaceModel, compiled: &Compiled, opts: &PictureOptions) -> Pi
         .into_iter()
         .collect();
 
-    let skip: BTreeSet<(MeshId, u32)> = ctx
-        .role_meshes("skin")
-        .into_iter()
-        .flat_map(|m| {
-            metrics::face_openings(&ctx, m)
-                .into_iter()
-                .map(move |t| (m, t))
-        })
-        .collect();
+    let skip = metrics::skin_openings(&ctx);
     let hl: Vec<(u8, u8)> = compiled
         .tables
         .tables
