@@ -2,11 +2,12 @@
 //! into 9 (4 096 vertices, the benchmarks' 5k face; same surface, feature points and frame).
 //!
 //! Known defect, pinned: the bar holds on the shipped 468-vertex meshes (`fdt-model`'s
-//! `fold_bar` test) but not here, where 14 FAPs turn 2–9 triangles at a range end (and the
-//! 30k face 25 FAPs, up to 456 triangles). It is not the solver's round limit (ten times the
-//! rounds leaves 12 of them): the folds sit where a region's edge or a seam's end meets small
-//! triangles (the jaw at the mouth corner, the outer brow's end). Each FAP may fold at most
-//! what it folds now, so a regression fails; an improvement shows in the message.
+//! `fold_bar` test) but not here, where 7 FAPs turn 2–8 skin triangles at a range end. The folds
+//! sit where a region's edge or a seam's end meets small triangles (the jaw and the corner
+//! stretches at the mouth corner, the outer brow's end). Each FAP may fold at most what it folds
+//! now, so a regression fails; an improvement shows in the message. (Until the sheets that close
+//! this face's mouth and eyes were found as openings, their triangles counted as skin: 14 FAPs
+//! folded then.)
 
 use fdt_bench::face::BaseFace;
 use fdt_model::metrics::{self, single};
@@ -14,22 +15,7 @@ use fdt_model::{CompileOptions, Context, compile};
 use fdt_table::Evaluator;
 
 /// Triangles turned over at the two range ends together, per FAP, on the 5k face today.
-const KNOWN: &[(u8, usize)] = &[
-    (3, 2),
-    (4, 2),
-    (5, 2),
-    (6, 7),
-    (7, 7),
-    (8, 5),
-    (9, 5),
-    (16, 2),
-    (19, 2),
-    (20, 2),
-    (35, 8),
-    (36, 8),
-    (53, 9),
-    (54, 9),
-];
+const KNOWN: &[(u8, usize)] = &[(3, 2), (6, 7), (7, 7), (35, 8), (36, 8), (53, 8), (54, 8)];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
@@ -78,5 +64,93 @@ fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
     assert!(
         !now.is_empty() || KNOWN.is_empty(),
         "the 5k face folds nothing now: empty KNOWN"
+    );
+}
+
+/// The 5k face closes its mouth and eyes with sheets: each triangle of the shipped face's
+/// closing strips split into 9, with vertices inside the openings. They are found whole, and in
+/// every table their inner vertices move by the blend of the contour vertices they follow, so a
+/// sheet turns over only where its contours cross (an upper lid closed past the lower one, a
+/// lip lowered past the other): in the Xface fear stream no sheet triangle turns over (24
+/// triangle-frames when the sheets moved with the lip regions that held them).
+#[test]
+fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
+    let base = BaseFace::load().unwrap();
+    let shipped = base.subdivided("shipped", 1).unwrap();
+    let shipped_ctx = Context::new(&shipped.model);
+    let strips = shipped_ctx
+        .openings(shipped_ctx.role_meshes("skin")[0])
+        .len();
+    let face = base.subdivided("5k", 3).unwrap();
+    let m = &face.model;
+    let ctx = Context::new(m);
+    let skin = ctx.role_meshes("skin")[0];
+    let openings = ctx.openings_of(skin);
+    assert_eq!(
+        openings.triangles.len(),
+        9 * strips,
+        "every closing triangle, split in 9"
+    );
+    assert!(
+        openings.membrane.len() > 100,
+        "the sheets' inner vertices: {}",
+        openings.membrane.len()
+    );
+    let c = compile(
+        m,
+        &CompileOptions {
+            high_level: false,
+            ..CompileOptions::default()
+        },
+    );
+    let ev = Evaluator::new(&c.tables);
+    let g = ctx.mesh(skin).unwrap();
+    let (lo, hi) = g.world.iter().fold(
+        (glam::DVec3::splat(f64::MAX), glam::DVec3::splat(f64::MIN)),
+        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
+    );
+    let size = (hi - lo).length();
+    let mut off_rule = Vec::new();
+    for t in c.tables.tables.iter().filter(|t| t.fap_id >= 3) {
+        let Some(e) = m.fap_table.get(t.fap_id) else {
+            continue;
+        };
+        for f in e.range.into_iter().filter(|f| *f != 0) {
+            let after = metrics::deform(&ctx, &ev, &single(t.fap_id, f64::from(f)));
+            let off = |v: u32| after[skin.0 as usize][v as usize] - g.world[v as usize];
+            for s in &openings.membrane {
+                let blend: glam::DVec3 = s.follows.iter().map(|&(c, w)| off(c) * w).sum();
+                if (off(s.vertex) - blend).length() > 1e-5 * size {
+                    off_rule.push(format!("FAP {} at {f}: vertex {}", t.fap_id, s.vertex));
+                }
+            }
+        }
+    }
+    assert!(
+        off_rule.is_empty(),
+        "sheet vertices off the blend: {off_rule:?}"
+    );
+
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/fap/xface/fear.fap");
+    let mut sources = fdt_diag::SourceMap::new();
+    let (stream, _) = fdt_fap::load(&path, &mut sources).unwrap();
+    let before = metrics::neutral(&ctx);
+    let strips_only: std::collections::BTreeSet<_> = ctx
+        .guard_openings(skin)
+        .iter()
+        .map(|&t| (skin, t))
+        .collect();
+    let mut turned = 0;
+    for frame in stream.fap_values() {
+        let after = metrics::deform(&ctx, &ev, &frame);
+        turned += metrics::normal_flips(&ctx, &before, &after, &strips_only)
+            .iter()
+            .filter(|(mesh, tri)| *mesh == skin && openings.triangles.contains(tri))
+            .count();
+    }
+    assert_eq!(
+        turned, 0,
+        "sheet triangles turned over in fear.fap (triangle-frames)"
     );
 }

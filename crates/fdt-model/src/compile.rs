@@ -191,6 +191,11 @@ fn compile_in_pool(model: &FaceModel, opts: &CompileOptions) -> Compiled {
                     None => Err(NotImplemented::new("object transforms were not planned")),
                 },
             };
+            // Sheets that close an opening follow its contours in every table.
+            let r = r.map(|mut o| {
+                crate::opening::follow_contours(&ctx, &mut o.table, &mut o.provenance);
+                o
+            });
             (n, Some(entry.kind), r)
         })
         .collect();

@@ -1,6 +1,7 @@
 //! The shared modelling context: the face model with every mesh's world geometry, face-frame
 //! coordinates, topology and surface, computed once and shared by all FAPs (read-only, `Sync`).
 
+use crate::opening::Openings;
 use crate::surface::Surface;
 use crate::topology::Topology;
 use fdt_scene::MeshId;
@@ -61,9 +62,9 @@ pub struct Context<'a> {
     pub fapu: Fapu,
     /// Every mesh, indexed by `MeshId.0`.
     pub meshes: Vec<MeshGeom>,
-    /// Each mesh's opening triangles ([`crate::metrics::face_openings`]), worked out on first
-    /// use: every FAP's fold guard needs them, and they depend on the mesh only.
-    openings: Vec<OnceLock<BTreeSet<u32>>>,
+    /// Each mesh's openings ([`crate::opening`]), worked out on first use: every FAP's fold
+    /// guard needs them, and they depend on the mesh only.
+    openings: Vec<OnceLock<Openings>>,
 }
 
 impl<'a> Context<'a> {
@@ -127,11 +128,25 @@ impl<'a> Context<'a> {
     /// The triangles of `mesh` that close an opening of the face
     /// ([`crate::metrics::face_openings`]), computed once per mesh.
     pub fn openings(&self, mesh: MeshId) -> &BTreeSet<u32> {
-        static NONE: BTreeSet<u32> = BTreeSet::new();
+        &self.openings_of(mesh).triangles
+    }
+
+    /// The triangles of `mesh` the fold guards leave out: the strips that close an opening
+    /// ([`Openings::strips`]).
+    pub fn guard_openings(&self, mesh: MeshId) -> &BTreeSet<u32> {
+        &self.openings_of(mesh).strips
+    }
+
+    /// The openings of `mesh`: the triangles that close them and the sheet vertices that
+    /// follow their contours ([`crate::opening`]), computed once per mesh.
+    pub fn openings_of(&self, mesh: MeshId) -> &Openings {
+        static NONE: Openings = Openings {
+            triangles: BTreeSet::new(),
+            strips: BTreeSet::new(),
+            membrane: Vec::new(),
+        };
         match self.openings.get(mesh.0 as usize) {
-            Some(cell) => {
-                cell.get_or_init(|| crate::metrics::opening_triangles_of_face(self, mesh))
-            }
+            Some(cell) => cell.get_or_init(|| crate::opening::of_face(self, mesh)),
             None => &NONE,
         }
     }

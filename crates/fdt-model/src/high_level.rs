@@ -82,7 +82,7 @@ pub fn target_shapes(ctx: &crate::context::Context) -> BTreeMap<String, TargetSh
             TargetShape {
                 positions: ctx.model.scene.mesh(m).positions.clone(),
                 triangles: g.triangles.clone(),
-                skip: crate::metrics::face_openings(ctx, m),
+                skip: ctx.guard_openings(m).clone(),
                 fap_fps,
             },
         );

@@ -48,6 +48,7 @@ pub mod fold;
 pub mod high_level;
 pub mod metrics;
 pub mod object_transform;
+pub mod opening;
 pub mod pivot;
 pub mod projection;
 pub mod provenance;

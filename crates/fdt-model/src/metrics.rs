@@ -7,7 +7,6 @@
 use crate::context::Context;
 use crate::region;
 use fdt_scene::MeshId;
-use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::{FapImpl, MoveKind};
 use fdt_table::{Evaluator, FaceDefTables, FapValues};
 use glam::DVec3;
@@ -149,35 +148,6 @@ pub fn moved(
     out
 }
 
-/// Triangles that close an opening: every vertex on one of the two chains of a pair of contours
-/// (the upper and lower inner lip, the upper and lower lid), and some vertex on each. They are not
-/// skin, so fold-over counts leave them out.
-pub fn opening_triangles(
-    ctx: &Context,
-    mesh: MeshId,
-    pairs: &[(&[FpId], &[FpId])],
-) -> BTreeSet<u32> {
-    let mut out = BTreeSet::new();
-    let Some(g) = ctx.mesh(mesh) else { return out };
-    for (a, b) in pairs {
-        let (Some(ca), Some(cb)) = (region::chain(ctx, mesh, a), region::chain(ctx, mesh, b))
-        else {
-            continue;
-        };
-        let sa: BTreeSet<u32> = ca.vertices.iter().copied().collect();
-        let sb: BTreeSet<u32> = cb.vertices.iter().copied().collect();
-        for (t, tri) in g.triangles.iter().enumerate() {
-            let in_a = tri.iter().any(|v| sa.contains(v));
-            let in_b = tri.iter().any(|v| sb.contains(v));
-            let all = tri.iter().all(|v| sa.contains(v) || sb.contains(v));
-            if in_a && in_b && all {
-                out.insert(t as u32);
-            }
-        }
-    }
-    out
-}
-
 /// The standard openings of a face: inner lips, and each eye's lids (computed once per mesh
 /// and kept in the [`Context`], see [`Context::openings`]).
 pub fn face_openings(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
@@ -191,22 +161,6 @@ pub fn skin_openings(ctx: &Context) -> BTreeSet<(MeshId, u32)> {
         .into_iter()
         .flat_map(|m| ctx.openings(m).iter().map(move |&t| (m, t)))
         .collect()
-}
-
-/// [`face_openings`] worked out from the contours (what [`Context::openings`] caches).
-pub(crate) fn opening_triangles_of_face(ctx: &Context, mesh: MeshId) -> BTreeSet<u32> {
-    let f = |g, i| FpId::new(g, i);
-    let ui = [f(2, 5), f(2, 7), f(2, 2), f(2, 6), f(2, 4)];
-    let li = [f(2, 5), f(2, 9), f(2, 3), f(2, 8), f(2, 4)];
-    let ul = [f(3, 11), f(3, 1), f(3, 7)];
-    let ll = [f(3, 11), f(3, 3), f(3, 7)];
-    let ur = [f(3, 12), f(3, 2), f(3, 8)];
-    let lr = [f(3, 12), f(3, 4), f(3, 8)];
-    opening_triangles(
-        ctx,
-        mesh,
-        &[(&ui[..], &li[..]), (&ul[..], &ll[..]), (&ur[..], &lr[..])],
-    )
 }
 
 /// Triangles whose normal turns by more than 90° between `before` and `after` (world

@@ -34,6 +34,9 @@ pub enum Why {
         /// Fraction of the FP's angle.
         weight: f64,
     },
+    /// It lies inside an opening, on the sheet that closes it, and follows the contours around
+    /// it ([`crate::opening`]).
+    Opening,
     /// It moves because a high-level FAP (viseme, expression) combines low-level FAPs.
     Combined {
         /// The low-level FAPs and their amplitudes, in FAP order: one list shared by every

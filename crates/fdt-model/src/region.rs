@@ -64,20 +64,32 @@ impl Chain {
     /// The contour's y at `x` (the segment nearest in y to `near_y`), when `x` is within the
     /// chain's extent.
     pub fn y_at(&self, x: f64, near_y: f64) -> Option<f64> {
-        let mut best: Option<f64> = None;
-        for w in self.polyline.windows(2) {
+        self.at(x, near_y).map(|(_, _, y)| y)
+    }
+
+    /// Where the contour passes `x` (the segment nearest in y to `near_y`): the segment's first
+    /// vertex as a position in the chain, the fraction `u` of the way to the next one, and the
+    /// contour's y there. `None` when `x` is outside the chain's extent.
+    pub fn at(&self, x: f64, near_y: f64) -> Option<(usize, f64, f64)> {
+        let mut best: Option<(usize, f64, f64)> = None;
+        for (i, w) in self.polyline.windows(2).enumerate() {
             let (a, b) = (w[0], w[1]);
             let (lo, hi) = if a.x <= b.x { (a, b) } else { (b, a) };
             if x < lo.x || x > hi.x {
                 continue;
             }
-            let y = if hi.x - lo.x > 0.0 {
-                lo.y + (hi.y - lo.y) * (x - lo.x) / (hi.x - lo.x)
+            let (y, u) = if hi.x - lo.x > 0.0 {
+                (
+                    lo.y + (hi.y - lo.y) * (x - lo.x) / (hi.x - lo.x),
+                    (x - a.x) / (b.x - a.x),
+                )
+            } else if a.y >= b.y {
+                (a.y, 0.0)
             } else {
-                lo.y.max(hi.y)
+                (b.y, 1.0)
             };
-            if best.is_none_or(|by| (y - near_y).abs() < (by - near_y).abs()) {
-                best = Some(y);
+            if best.is_none_or(|(_, _, by)| (y - near_y).abs() < (by - near_y).abs()) {
+                best = Some((i, u, y));
             }
         }
         best
@@ -541,7 +553,7 @@ fn limit_folds(
                 free[v.vertex as usize] = (m, v.vertex) != fp_vertex;
             }
         }
-        let skip = ctx.openings(m);
+        let skip = ctx.guard_openings(m);
         let before = w.clone();
         let mut left = fold::limit_weights(
             &g.world,

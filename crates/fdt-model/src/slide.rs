@@ -743,7 +743,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 })
                 .collect()
         };
-        let skip = ctx.openings(*m);
+        let skip = ctx.guard_openings(*m);
         let surf = g.surface();
         let hint = std::cell::Cell::new(None);
         let project = |r: usize, d: DVec3| -> DVec3 {

@@ -134,7 +134,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .iter()
             .map(|(v, _, _)| (m, *v) == reg.fp_vertex)
             .collect();
-        let skip = crate::metrics::face_openings(ctx, m);
+        let skip = ctx.guard_openings(m).clone();
         let unfolded =
             crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, &skip)
                 .changed;

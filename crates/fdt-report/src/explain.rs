@@ -151,7 +151,7 @@ pub fn explain(model: &FaceModel, compiled: &Compiled, q: &Query) -> Result<Expl
         let weight = match why {
             Why::FeaturePoint { .. } | Why::Rigid { .. } => Some(1.0),
             Why::Weighted { weight } | Why::Rotated { weight } => Some(*weight),
-            Why::Combined { .. } => None,
+            Why::Combined { .. } | Why::Opening => None,
         };
         let displacement = match entry {
             Some(e) => e.range.map(|f| {
@@ -363,6 +363,9 @@ pub fn to_text(e: &Explanation) -> String {
                 format!("turns with the group, {weight:.4} of the angle")
             }
             (Some(Why::Combined { .. }), _) => "combined".to_string(),
+            (Some(Why::Opening), _) => {
+                "on the sheet that closes an opening: it follows the contours around it".to_string()
+            }
             (None, Some(t)) => format!("its mesh is below the Transform `{t}` the FAP drives"),
             (None, None) => "moves".to_string(),
         };
