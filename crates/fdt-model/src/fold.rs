@@ -576,7 +576,22 @@ impl ScaleProblem {
 
     /// [`limit_scales`] on the local factors; returns how many triangles stay turned over.
     fn limit(&self, scale: &mut [f64], min_orientation: f64) -> usize {
+        self.project(scale, min_orientation, true);
+        self.turned_over(scale)
+    }
+
+    /// The projection rounds of [`ScaleProblem::limit`]; returns how many orientations they
+    /// computed.
+    ///
+    /// With `certify`, a visit computes only the samples whose bound it cannot show to hold
+    /// from what an earlier visit of the triangle found ([`Certificates`]): a sample left out
+    /// is one whose computed orientation keeps its bound, which pushes nothing, so the rounds
+    /// are the same, bit for bit, as when every sample is computed.
+    fn project(&self, scale: &mut [f64], min_orientation: f64, certify: bool) -> usize {
         let target = min_orientation + 0.02 * (1.0 - min_orientation);
+        let ns = self.samples;
+        let mut certs = Certificates::new(self, min_orientation);
+        let mut computed = 0;
         projection::run(
             &self.tris,
             scale,
@@ -587,34 +602,214 @@ impl ScaleProblem {
                 let (n0, nn) = self.normal[i];
                 let p = t.map(|v| self.p[v]);
                 let bt = t.map(|v| b[v]);
+                let renew = certify && certs.renew[i];
+                let drift = certs.drift(i, bt);
                 let mut verdict = Verdict::default();
-                for k in 0..self.samples {
-                    let u = self.offsets(t, k);
-                    let g = orientation(p, n0, nn, u, bt);
-                    if g >= min_orientation {
-                        continue;
-                    }
-                    let s = orientation_slopes(p, n0, nn, u, bt);
-                    verdict.violated = true;
-                    verdict.flipped |= g <= 0.0;
-                    verdict.excess = verdict.excess.max(min_orientation - g);
-                    let denom: f64 = (0..3)
-                        .filter(|&c| self.free[t[c]])
-                        .map(|c| s[c] * s[c])
-                        .sum();
-                    if denom.is_nan() || denom <= 0.0 {
-                        continue;
-                    }
-                    for c in 0..3 {
-                        if self.free[t[c]] {
-                            pushes.push(t[c], (target - g) * s[c] / denom);
+                // Samples computed that kept their bound: the certificates' misses.
+                let mut misses = 0u32;
+                for lo in (0..ns).step_by(64) {
+                    let hi = ns.min(lo + 64);
+                    let mut open = if renew || !certify {
+                        u64::MAX >> (64 - (hi - lo))
+                    } else {
+                        certs.open(i, lo..hi, drift)
+                    };
+                    computed += open.count_ones() as usize;
+                    while open != 0 {
+                        let k = lo + open.trailing_zeros() as usize;
+                        open &= open - 1;
+                        let u = self.offsets(t, k);
+                        let g = orientation(p, n0, nn, u, bt);
+                        if g >= min_orientation && !renew {
+                            misses += 1;
+                            continue;
+                        }
+                        let s = orientation_slopes(p, n0, nn, u, bt);
+                        if renew {
+                            certs.take(i, k, g, s, u, n0, nn);
+                        }
+                        if g >= min_orientation {
+                            continue;
+                        }
+                        verdict.violated = true;
+                        verdict.flipped |= g <= 0.0;
+                        verdict.excess = verdict.excess.max(min_orientation - g);
+                        let denom: f64 = (0..3)
+                            .filter(|&c| self.free[t[c]])
+                            .map(|c| s[c] * s[c])
+                            .sum();
+                        if denom.is_nan() || denom <= 0.0 {
+                            continue;
+                        }
+                        for c in 0..3 {
+                            if self.free[t[c]] {
+                                pushes.push(t[c], (target - g) * s[c] / denom);
+                            }
                         }
                     }
                 }
+                if renew {
+                    certs.at[i] = bt;
+                    certs.wasted[i] = 0;
+                } else {
+                    certs.wasted[i] = certs.wasted[i].saturating_add(misses);
+                }
+                // Certificates are taken again once the samples they left open to no purpose
+                // have cost about what taking them costs.
+                certs.renew[i] = certs.wasted[i] as usize >= ns;
                 verdict
             },
         );
-        self.turned_over(scale)
+        computed
+    }
+}
+
+/// What the visits of [`ScaleProblem::limit`] know of each triangle's samples: how far the
+/// factors may move before a sample can break its bound.
+///
+/// A moved triangle's orientation `g(β)` is quadratic in its corners' factors with no square
+/// terms (`n0·(q1 − q0)×(q2 − q0)/|n0|²`, each `q_c` affine in `β_c`), so from factors `r`
+/// where it was computed, `|g(β) − g(r)| ≤ G·Σ|Δ_c| + C·Σ_{c<d}|Δ_c Δ_d|`, with `G` the
+/// largest `|∂g/∂β_c|` at `r` and `C` the largest `|∂²g/∂β_c∂β_d| = |n0·(u_c × u_d)|/|n0|²`.
+/// A sample whose room `g(r) − bound`, less a margin for the rounding of both orientations,
+/// exceeds that keeps its bound. Stored as `f32`, each rounded towards the safe side, and
+/// tested in `f32` with a guard factor for the test's own rounding.
+struct Certificates {
+    /// Per triangle, the factors where its certificates were taken (NaN: not yet).
+    at: Vec<[f64; 3]>,
+    /// Per triangle, whether its next visit takes its certificates again.
+    renew: Vec<bool>,
+    /// Per triangle, how many samples were computed and kept their bound since its
+    /// certificates were taken.
+    wasted: Vec<u32>,
+    /// Per triangle, the margin for rounding.
+    margin: Vec<f64>,
+    /// Per triangle and sample: room, `G`, `C`.
+    room: Vec<f32>,
+    slope: Vec<f32>,
+    curve: Vec<f32>,
+    samples: usize,
+    min_orientation: f64,
+}
+
+/// Covers the rounding of the `f32` test (three roundings of 2⁻²⁴ each).
+const GUARD: f32 = 1.0 + 1.0 / 1_048_576.0;
+
+fn round_down(x: f64) -> f32 {
+    let r = x as f32;
+    if f64::from(r) > x { r.next_down() } else { r }
+}
+
+fn round_up(x: f64) -> f32 {
+    let r = x as f32;
+    if f64::from(r) < x { r.next_up() } else { r }
+}
+
+impl Certificates {
+    fn new(problem: &ScaleProblem, min_orientation: f64) -> Self {
+        let ns = problem.samples;
+        // How far each vertex's offset reaches.
+        let reach: Vec<f64> = (0..problem.vertex.len())
+            .map(|l| {
+                let p = problem.p[l].length();
+                let u = problem.u[l * ns..(l + 1) * ns]
+                    .iter()
+                    .fold(0.0f64, |m, d| m.max(d.length()));
+                p + MAX_SCALE * u
+            })
+            .collect();
+        // Every moved corner stays within `reach` of the origin over the factors' range; the
+        // rounding of the orientations (and of the slopes and the test) is well below
+        // 1e-13 of `reach² / |n0|`.
+        let margin = problem
+            .tris
+            .iter()
+            .zip(&problem.normal)
+            .map(|(t, (_, nn))| {
+                let r: f64 = t.iter().map(|&v| reach[v]).sum();
+                1e-10 * r * r / nn.sqrt()
+            })
+            .collect();
+        let n = problem.tris.len();
+        Certificates {
+            at: vec![[f64::NAN; 3]; n],
+            renew: vec![false; n],
+            wasted: vec![0; n],
+            margin,
+            room: vec![f32::NEG_INFINITY; n * ns],
+            slope: vec![0.0; n * ns],
+            curve: vec![0.0; n * ns],
+            samples: ns,
+            min_orientation,
+        }
+    }
+
+    /// How far factors `b` are from where triangle `i`'s certificates were taken: the sums
+    /// of `|Δ_c|` and of `|Δ_c Δ_d|`, rounded up.
+    fn drift(&self, i: usize, b: [f64; 3]) -> (f32, f32) {
+        let r = self.at[i];
+        let d = [
+            (b[0] - r[0]).abs(),
+            (b[1] - r[1]).abs(),
+            (b[2] - r[2]).abs(),
+        ];
+        (
+            round_up(d[0] + d[1] + d[2]),
+            round_up(d[0] * d[1] + d[0] * d[2] + d[1] * d[2]),
+        )
+    }
+
+    /// The samples `range` (at most 64) of triangle `i` that the certificates leave open at
+    /// that drift, as bits from the range's start.
+    fn open(&self, i: usize, range: std::ops::Range<usize>, (s1, s2): (f32, f32)) -> u64 {
+        let base = i * self.samples;
+        let (lo, hi) = (base + range.start, base + range.end);
+        let mut open = 0u64;
+        for (k, ((r, g), c)) in self.room[lo..hi]
+            .iter()
+            .zip(&self.slope[lo..hi])
+            .zip(&self.curve[lo..hi])
+            .enumerate()
+        {
+            // NaN anywhere fails the test and leaves the sample open.
+            let holds = *r > (g * s1 + c * s2) * GUARD;
+            open |= u64::from(!holds) << k;
+        }
+        open
+    }
+
+    /// Takes sample `k` of triangle `i` from its orientation `g` and slopes `s` at the
+    /// triangle's new reference factors (its offsets `u`, neutral normal `n0`, `nn = |n0|²`).
+    #[allow(clippy::too_many_arguments)]
+    fn take(&mut self, i: usize, k: usize, g: f64, s: [f64; 3], u: [DVec3; 3], n0: DVec3, nn: f64) {
+        let c = i * self.samples + k;
+        if nn.is_nan() || nn <= 0.0 {
+            // `orientation` is 1 there whatever the factors.
+            self.room[c] = round_down(1.0 - self.min_orientation);
+            self.slope[c] = 0.0;
+            self.curve[c] = 0.0;
+            return;
+        }
+        if self.at[i][0].is_nan() {
+            // The second derivatives do not depend on the factors: taken once.
+            let h = [
+                n0.dot(u[0].cross(u[1])),
+                n0.dot(u[1].cross(u[2])),
+                n0.dot(u[2].cross(u[0])),
+            ]
+            .map(|x| x.abs() / nn);
+            self.curve[c] = if h.iter().any(|x| x.is_nan()) {
+                f32::NAN
+            } else {
+                round_up(h[0].max(h[1]).max(h[2]))
+            };
+        }
+        self.slope[c] = if s.iter().any(|x| x.is_nan()) {
+            f32::NAN
+        } else {
+            round_up(s[0].abs().max(s[1].abs()).max(s[2].abs()))
+        };
+        self.room[c] = round_down(g - self.min_orientation - self.margin[i]);
     }
 }
 
@@ -956,6 +1151,43 @@ mod tests {
         let n1 = (q[1] - q[0]).cross(q[2] - q[0]);
         assert!((n0.dot(n1) - n0.length_squared() * (1.0 + d.dot(grad))).abs() < 1e-12);
         assert!(n0.dot(n1) < 0.0);
+    }
+
+    #[test]
+    fn certified_rounds_are_those_of_every_sample_bit_for_bit() {
+        // A sum of two falloffs that folds the strip, sampled at 24 amplitudes that also swing
+        // sideways, so that the samples differ in more than scale: the rounds with
+        // certificates must end on the same factors, bit for bit, computing fewer samples.
+        let (p, t) = strip(41);
+        let ns = 24;
+        let offsets: Vec<Vec<DVec3>> = (0..ns)
+            .map(|k| {
+                let a = (k + 1) as f64 / ns as f64;
+                let side = (k as f64 * 0.7).sin() * 0.05;
+                p.iter()
+                    .map(|q| {
+                        let f = (1.0 - q.x).powi(2);
+                        DVec3::new(1.3 * a * f, side * f * q.y * 10.0, 0.02 * a * q.x)
+                    })
+                    .collect()
+            })
+            .collect();
+        let free: Vec<bool> = p.iter().map(|q| q.x > 0.0).collect();
+        let problem = ScaleProblem::new(&p, &t, &BTreeSet::new(), ns, p.len(), |v, k| {
+            Some((offsets[k][v], free[v]))
+        });
+        let start = vec![1.0; problem.vertex.len()];
+        assert!(problem.turned_over(&start) > 0, "the sum folds");
+        let (mut every, mut certified) = (start.clone(), start);
+        let all = problem.project(&mut every, MIN_PATH_ORIENTATION, false);
+        let some = problem.project(&mut certified, MIN_PATH_ORIENTATION, true);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&every), bits(&certified));
+        assert!(
+            every.iter().any(|b| *b != 1.0),
+            "the rounds changed factors"
+        );
+        assert!(some < all / 2, "{some} of {all} samples computed");
     }
 
     #[test]

@@ -566,6 +566,15 @@ fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -
     worst
 }
 
+/// The paths hold the same numbers, bit for bit (so a zero's sign counts and NaN is itself).
+fn same_bits(a: &[Vec<DVec3>], b: &[Vec<DVec3>]) -> bool {
+    let bits = |d: &DVec3| d.to_array().map(f64::to_bits);
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| p.len() == q.len() && p.iter().zip(q).all(|(x, y)| bits(x) == bits(y)))
+}
+
 /// Builds a sliding FAP.
 pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotImplemented> {
     if entry.axis == Axis::Z {
@@ -758,11 +767,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let on_surface = ON_SURFACE_BLEND
             .contains(&fap)
             .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3);
-        // Blends towards the fallback of `depths` and unfolds what is left; returns the
-        // vertices changed and how many triangles still turn at some border.
-        let guard = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64]| -> (usize, usize) {
+        // Blends towards the fallback of `depths`; returns the vertices changed.
+        let blend = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64]| -> usize {
             let safe = fallback(depths);
-            let changed = fold::blend_on_surface(
+            fold::blend_on_surface(
                 &g.face,
                 &g.triangles,
                 &ids,
@@ -771,30 +779,43 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 &safe,
                 skip,
                 on_surface,
-            );
-            drop(safe);
-            let left = fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip);
-            (changed + left.changed, left.turned)
+            )
+        };
+        let unfold = |paths: &mut Vec<Vec<DVec3>>| {
+            fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip)
         };
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.
         let steady = (steady_z != exact_z).then(|| surface_paths.clone());
-        let (changed, turned) = guard(&mut surface_paths, &exact_z);
+        let changed = blend(&mut surface_paths, &exact_z);
         unfolded += match steady {
             Some(mut steady) => {
-                // It keeps the region on the skin; it is kept when it turns no more triangles.
-                let (c2, t2) = guard(&mut steady, &steady_z);
-                let fp_move: Vec<f64> =
-                    borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
-                let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
-                if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
-                    surface_paths = steady;
-                    c2
+                let c2 = blend(&mut steady, &steady_z);
+                if same_bits(&steady, &surface_paths) {
+                    // Both blends came to the same paths, so unfolding them gives the same
+                    // paths too, which turn no more triangles and depart no further: the
+                    // steady try is kept, and unfolded once.
+                    drop(steady);
+                    c2 + unfold(&mut surface_paths).changed
                 } else {
-                    changed
+                    let left = unfold(&mut surface_paths);
+                    let (changed, turned) = (changed + left.changed, left.turned);
+                    let left = unfold(&mut steady);
+                    let (c2, t2) = (c2 + left.changed, left.turned);
+                    // It keeps the region on the skin; it is kept when it turns no more
+                    // triangles.
+                    let fp_move: Vec<f64> =
+                        borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
+                    let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
+                    if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
+                        surface_paths = steady;
+                        c2
+                    } else {
+                        changed
+                    }
                 }
             }
-            None => changed,
+            None => changed + unfold(&mut surface_paths).changed,
         };
         // To world directions in place: the table is made from these.
         let mut paths = surface_paths;
