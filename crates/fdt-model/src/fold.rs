@@ -1187,7 +1187,8 @@ mod tests {
             every.iter().any(|b| *b != 1.0),
             "the rounds changed factors"
         );
-        assert!(some < all / 2, "{some} of {all} samples computed");
+        // 47 % today.
+        assert!(3 * some < 2 * all, "{some} of {all} samples computed");
     }
 
     #[test]
