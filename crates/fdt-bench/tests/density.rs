@@ -9,25 +9,35 @@
 //! this face's mouth and eyes were found as openings, their triangles counted as skin: 14 FAPs
 //! folded then.)
 
-use fdt_bench::face::BaseFace;
+use fdt_bench::face::{BaseFace, BenchFace};
 use fdt_model::metrics::{self, single};
-use fdt_model::{CompileOptions, Context, compile};
+use fdt_model::{CompileOptions, Compiled, Context, compile};
 use fdt_table::Evaluator;
+use std::sync::OnceLock;
+
+/// The 5k face and its low-level tables, compiled once for both tests.
+fn face_5k() -> &'static (BenchFace, Compiled) {
+    static FACE: OnceLock<(BenchFace, Compiled)> = OnceLock::new();
+    FACE.get_or_init(|| {
+        let face = BaseFace::load().unwrap().subdivided("5k", 3).unwrap();
+        let c = compile(
+            &face.model,
+            &CompileOptions {
+                high_level: false,
+                ..CompileOptions::default()
+            },
+        );
+        (face, c)
+    })
+}
 
 /// Triangles turned over at the two range ends together, per FAP, on the 5k face today.
 const KNOWN: &[(u8, usize)] = &[(3, 2), (6, 7), (7, 7), (35, 8), (36, 8), (53, 8), (54, 8)];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
-    let face = BaseFace::load().unwrap().subdivided("5k", 3).unwrap();
+    let (face, c) = face_5k();
     let m = &face.model;
-    let c = compile(
-        m,
-        &CompileOptions {
-            high_level: false,
-            ..CompileOptions::default()
-        },
-    );
     let ctx = Context::new(m);
     let ev = Evaluator::new(&c.tables);
     let skip = metrics::skin_openings(&ctx);
@@ -81,7 +91,7 @@ fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
     let strips = shipped_ctx
         .openings(shipped_ctx.role_meshes("skin")[0])
         .len();
-    let face = base.subdivided("5k", 3).unwrap();
+    let (face, c) = face_5k();
     let m = &face.model;
     let ctx = Context::new(m);
     let skin = ctx.role_meshes("skin")[0];
@@ -95,13 +105,6 @@ fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
         openings.membrane.len() > 100,
         "the sheets' inner vertices: {}",
         openings.membrane.len()
-    );
-    let c = compile(
-        m,
-        &CompileOptions {
-            high_level: false,
-            ..CompileOptions::default()
-        },
     );
     let ev = Evaluator::new(&c.tables);
     let g = ctx.mesh(skin).unwrap();

@@ -252,7 +252,7 @@ fn follow(g: &MeshGeom, v: u32, a: &Chain, b: &Chain) -> Option<SheetVertex> {
 
 /// Gives every sheet vertex of the meshes `table` moves the blend of its contour vertices'
 /// slopes ([`Openings::membrane`]), replacing what a modeler gave it, and records why in
-/// `provenance` (when it keeps vertex lists). Meshes without sheets are left as they are.
+/// `provenance`. Meshes without sheets are left as they are.
 pub fn follow_contours(ctx: &Context, table: &mut FapTable, provenance: &mut FapProvenance) {
     let mut changed = false;
     for m in &mut table.meshes {
