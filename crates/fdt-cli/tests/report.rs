@@ -311,3 +311,41 @@ fn the_html_report_opens_in_headless_chromium() {
         colours.len()
     );
 }
+
+/// The reports of the shipped models in `docs/reports/` are what `fdt-build report` gives
+/// today, and they fail no check: a change to the tables of a shipped model shows here, both
+/// as a broken check and as a stale report. `UPDATE_GOLDEN=1` rewrites the committed JSON and
+/// HTML after an intended change.
+#[test]
+fn the_shipped_models_reports_are_current_and_fail_no_check() {
+    let r = root();
+    for (name, file) in [
+        ("reference-head", "reference-head.wrl"),
+        ("mediapipe-face", "mediapipe-face.obj"),
+    ] {
+        let dir = r.join("models").join(name);
+        let (model, sem) = (dir.join(file), dir.join("semantics.toml"));
+        let json = r.join("docs/reports").join(format!("{name}.json"));
+        if std::env::var_os("UPDATE_GOLDEN").is_some() {
+            for out in [&json, &json.with_extension("html")] {
+                let o = report(&model, &sem, &["-q", "-o", out.to_str().unwrap()]);
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            }
+        }
+        let o = report(&model, &sem, &["-q", "-o", "-"]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "the report of {name} fails a check:\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let doc = json_of(&o);
+        assert_eq!(doc["summary"]["errors"], 0, "{name}: {}", doc["summary"]);
+        let committed = std::fs::read(&json).expect("the committed report");
+        assert!(
+            o.stdout == committed,
+            "docs/reports/{name}.json is not what `fdt-build report` gives today \
+             (run with UPDATE_GOLDEN=1 after an intended change)"
+        );
+    }
+}

@@ -10,10 +10,13 @@
 //!   coarse mesh closes its mouth with one strip);
 //! * a sheet: a connected set of triangles whose vertices all lie on a chain or inside the loop
 //!   the two chains make in the frontal projection, that meets both chains and crosses no chain
-//!   edge, and whose area is at most [`SHEET_AREA_RATIO`] times the loop's frontal area. A dense
-//!   scan or a subdivided mesh closes its openings this way, with vertices inside the opening.
-//!   The area bound keeps out a mouth cavity attached at the contour: it is deep, so much
-//!   larger than the opening it is seen through.
+//!   edge, whose area is at most [`SHEET_AREA_RATIO`] times the loop's frontal area, and that
+//!   reaches no border of the mesh away from the contours. A dense scan or a subdivided mesh
+//!   closes its openings this way, with vertices inside the opening. The area bound keeps out
+//!   a mouth cavity attached at the contour: it is deep, so much larger than the opening it is
+//!   seen through. The border rule keeps out linings: a strip from each lid margin into the
+//!   eyeball (the reference head's sockets) meets both lids at the eye's corners, yet it ends at
+//!   the hole the eyeball fills, and each lid's lining moves with its own lid.
 //!
 //! A sheet's inner vertices belong to no FAP's region, yet they must move, or the sheet folds
 //! the moment the lips press or the lids close. Each follows the two contours like a membrane
@@ -188,12 +191,44 @@ fn sheet(g: &MeshGeom, a: &Chain, b: &Chain, sa: &BTreeSet<u32>, sb: &BTreeSet<u
         let meets_a = verts().any(|v| sa.contains(&v));
         let meets_b = verts().any(|v| sb.contains(&v));
         let sheet_area: f64 = part.iter().map(|&i| area(cand[i])).sum();
-        if meets_a && meets_b && sheet_area <= SHEET_AREA_RATIO * loop_area {
+        if meets_a
+            && meets_b
+            && sheet_area <= SHEET_AREA_RATIO * loop_area
+            && !lines_a_hole(g, part.iter().map(|&i| cand[i]), &loop_edges)
+        {
             out.extend(part.iter().map(|&i| cand[i]));
         }
     }
     out.sort_unstable();
     out
+}
+
+/// Whether the triangles `part` reach a border of the mesh away from the contours: then they
+/// line the opening (a socket lining that runs from the lid margins into the eyeball, the
+/// inner roll of a lip) rather than close it, and each lining belongs to its own side.
+fn lines_a_hole(
+    g: &MeshGeom,
+    part: impl Iterator<Item = u32>,
+    loop_edges: &BTreeSet<(u32, u32)>,
+) -> bool {
+    let edge = |u: u32, v: u32| (u.min(v), u.max(v));
+    let mut uses: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+    for t in part {
+        let [p, q, r] = g.triangles[t as usize];
+        for e in [edge(p, q), edge(q, r), edge(r, p)] {
+            if !loop_edges.contains(&e) {
+                uses.insert(e, 0);
+            }
+        }
+    }
+    for &[p, q, r] in &g.triangles {
+        for e in [edge(p, q), edge(q, r), edge(r, p)] {
+            if let Some(n) = uses.get_mut(&e) {
+                *n += 1;
+            }
+        }
+    }
+    uses.values().any(|&n| n < 2)
 }
 
 /// The sheet's vertices off both chains that no triangle outside the sheet uses.

@@ -340,3 +340,30 @@ fn small_head_lids_turn_and_a_jaw_axis_above_the_chin_is_refused() {
     let dy = (p - p0).dot(m.frame.y);
     assert!((dy - want).abs() <= 0.01 * want.abs(), "{dy} vs {want}");
 }
+
+/// The reference head lines each eye opening with a strip per lid that runs from the lid
+/// margin into the eyeball and ends at a border of the mesh: a lining, not a sheet that closes
+/// the eye. The two linings meet at the eye's corners, so together they meet both lids inside
+/// the lids' loop; taken for a sheet, their vertices followed a blend of both lids and moved
+/// with the lower lid's FAPs and the cheeks' (the report's locality check failed on FAPs 19–22,
+/// 39 and 40). Each lining belongs to its own lid's region.
+#[test]
+fn the_reference_head_s_eye_sockets_line_its_eyes_and_close_nothing() {
+    let m = reference();
+    let ctx = fdt_model::Context::new(&m);
+    let skin = ctx.role_meshes("skin")[0];
+    let openings = ctx.openings_of(skin);
+    assert!(
+        openings.membrane.is_empty(),
+        "sheet vertices: {:?}",
+        openings
+            .membrane
+            .iter()
+            .map(|s| s.vertex)
+            .collect::<Vec<_>>()
+    );
+    assert_eq!(
+        openings.triangles, openings.strips,
+        "every closing triangle of the reference head is a strip's"
+    );
+}
