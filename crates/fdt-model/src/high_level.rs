@@ -110,6 +110,19 @@ pub fn compile_guarded(
     tolerance: f64,
     shapes: &BTreeMap<String, TargetShape>,
 ) -> HighLevelOutput {
+    build_definitions(low, defs, fap_id, tolerance, shapes, SIDE_BY_SIDE_BYTES)
+}
+
+/// [`compile_guarded`] with definitions side by side when the widest one's samples, times
+/// the threads, fit in `side_by_side_bytes`.
+fn build_definitions(
+    low: &FaceDefTables,
+    defs: &[HighLevelDef],
+    fap_id: u8,
+    tolerance: f64,
+    shapes: &BTreeMap<String, TargetShape>,
+    side_by_side_bytes: usize,
+) -> HighLevelOutput {
     let mut out = HighLevelOutput::default();
     let by_fap: BTreeMap<u8, &FapTable> = low
         .tables
@@ -118,43 +131,59 @@ pub fn compile_guarded(
         .map(|t| (t.fap_id, t))
         .collect();
     let kind = if fap_id == 1 { "viseme" } else { "expression" };
-    // One definition at a time, each parallel inside (`combine_mesh`): a definition's samples
-    // are 64 offsets of every vertex it moves, gigabytes on a dense scan, so two at once
-    // would double the peak of the phase.
-    let built: Vec<(Vec<String>, Option<FapTable>)> = defs
-        .iter()
-        .filter(|def| def.number != 0)
-        .map(|def| {
-            let mut notes = Vec::new();
-            let mut used: Vec<(&FapTable, f64)> = Vec::new();
-            let mut missing: Vec<u8> = Vec::new();
-            for &(fap, amp) in &def.faps {
-                match by_fap.get(&fap) {
-                    Some(t) => used.push((t, f64::from(amp))),
-                    None if amp != 0 => missing.push(fap),
-                    None => {}
-                }
+    // A definition's samples are 64 offsets of every vertex it moves: gigabytes on a dense
+    // scan, where definitions go one at a time (each parallel inside, `combine_mesh`) so that
+    // the phase's peak is one definition's. On smaller meshes they also run side by side: the
+    // inner loops have few blocks of rows there and the fold guard is serial. Either way
+    // each definition is built alone, so the tables are the same.
+    let defs: Vec<&HighLevelDef> = defs.iter().filter(|def| def.number != 0).collect();
+    let sample_bytes = |def: &HighLevelDef| -> usize {
+        let rows: usize = def
+            .faps
+            .iter()
+            .filter_map(|(fap, _)| by_fap.get(fap))
+            .flat_map(|t| &t.meshes)
+            .map(|m| m.indices.len())
+            .sum();
+        rows * (FULL as usize + 1) * std::mem::size_of::<[f64; 3]>()
+    };
+    let widest = defs.iter().map(|d| sample_bytes(d)).max().unwrap_or(0);
+    let side_by_side = widest.saturating_mul(rayon::current_num_threads()) <= side_by_side_bytes;
+    let build = |def: &&HighLevelDef| {
+        let mut notes = Vec::new();
+        let mut used: Vec<(&FapTable, f64)> = Vec::new();
+        let mut missing: Vec<u8> = Vec::new();
+        for &(fap, amp) in &def.faps {
+            match by_fap.get(&fap) {
+                Some(t) => used.push((t, f64::from(amp))),
+                None if amp != 0 => missing.push(fap),
+                None => {}
             }
-            if !missing.is_empty() {
-                notes.push(format!(
-                    "{kind} {} ({}): the model does not implement FAP{} {}, left out",
-                    def.number,
-                    def.name,
-                    if missing.len() > 1 { "s" } else { "" },
-                    missing
-                        .iter()
-                        .map(|m| m.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ));
-            }
-            let table = combine(
-                &used, fap_id, def.number, tolerance, &mut notes, kind, shapes,
-            );
-            let moves = !table.meshes.is_empty() || !table.transforms.is_empty();
-            (notes, moves.then_some(table))
-        })
-        .collect();
+        }
+        if !missing.is_empty() {
+            notes.push(format!(
+                "{kind} {} ({}): the model does not implement FAP{} {}, left out",
+                def.number,
+                def.name,
+                if missing.len() > 1 { "s" } else { "" },
+                missing
+                    .iter()
+                    .map(|m| m.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
+        let table = combine(
+            &used, fap_id, def.number, tolerance, &mut notes, kind, shapes,
+        );
+        let moves = !table.meshes.is_empty() || !table.transforms.is_empty();
+        (notes, moves.then_some(table))
+    };
+    let built: Vec<(Vec<String>, Option<FapTable>)> = if side_by_side {
+        defs.par_iter().map(build).collect()
+    } else {
+        defs.iter().map(build).collect()
+    };
     for (notes, table) in built {
         out.notes.extend(notes);
         out.tables.extend(table);
@@ -162,6 +191,10 @@ pub fn compile_guarded(
     out.tables.sort_by_key(|t| (t.fap_id, t.high_level_select));
     out
 }
+
+/// Most bytes of samples (an upper bound: the rows of every part, 64 offsets each) that the
+/// definitions being built side by side may hold at once.
+const SIDE_BY_SIDE_BYTES: usize = 1 << 30;
 
 fn combine(
     used: &[(&FapTable, f64)],
@@ -609,6 +642,53 @@ mod tests {
                 sampled_sums(&used, &indices, size as usize)
             });
             assert!(got == want, "{threads} threads");
+        }
+    }
+
+    #[test]
+    fn definitions_side_by_side_are_those_built_one_at_a_time() {
+        // Low-level tables for the FAPs of the standard's visemes and expressions, each its
+        // own part of one mesh; no fold guard (no target shape).
+        let std = fdt_semantics::standard::standard();
+        let mut rng = Lcg(11);
+        let faps: BTreeSet<u8> = std
+            .visemes
+            .iter()
+            .chain(&std.expressions)
+            .flat_map(|d| d.faps.iter().map(|f| f.0))
+            .collect();
+        let low = FaceDefTables {
+            tables: faps
+                .iter()
+                .map(|&fap| FapTable {
+                    fap_id: fap,
+                    high_level_select: 1,
+                    meshes: vec![part(
+                        &mut rng,
+                        vec![-500, -120, 0, 80, 500],
+                        u32::from(fap) % 7,
+                        1 + u32::from(fap) % 3,
+                        600,
+                        false,
+                    )],
+                    transforms: Vec::new(),
+                })
+                .collect(),
+        };
+        let shapes = BTreeMap::new();
+        for (fap_id, defs) in [(1u8, &std.visemes), (2u8, &std.expressions)] {
+            let build = |bytes| {
+                crate::in_pool(Some(3), || {
+                    build_definitions(&low, defs, fap_id, 0.005, &shapes, bytes)
+                })
+            };
+            let (alone, side) = (build(0), build(usize::MAX));
+            assert!(!alone.tables.is_empty());
+            assert!(
+                alone.tables == side.tables,
+                "FAP {fap_id}: the tables differ"
+            );
+            assert_eq!(alone.notes, side.notes);
         }
     }
 
