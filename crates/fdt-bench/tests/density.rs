@@ -12,21 +12,15 @@
 use fdt_bench::face::{BaseFace, BenchFace};
 use fdt_model::metrics::{self, single};
 use fdt_model::{CompileOptions, Compiled, Context, compile};
-use fdt_table::Evaluator;
+use fdt_table::{Evaluator, ExpressionBlend, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 use std::sync::OnceLock;
 
-/// The 5k face and its low-level tables, compiled once for both tests.
+/// The 5k face and its tables (visemes and expressions too), compiled once for both tests.
 fn face_5k() -> &'static (BenchFace, Compiled) {
     static FACE: OnceLock<(BenchFace, Compiled)> = OnceLock::new();
     FACE.get_or_init(|| {
         let face = BaseFace::load().unwrap().subdivided("5k", 3).unwrap();
-        let c = compile(
-            &face.model,
-            &CompileOptions {
-                high_level: false,
-                ..CompileOptions::default()
-            },
-        );
+        let c = compile(&face.model, &CompileOptions::default());
         (face, c)
     })
 }
@@ -114,21 +108,54 @@ fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
     );
     let size = (hi - lo).length();
     let mut off_rule = Vec::new();
-    for t in c.tables.tables.iter().filter(|t| t.fap_id >= 3) {
-        let Some(e) = m.fap_table.get(t.fap_id) else {
-            continue;
-        };
-        for f in e.range.into_iter().filter(|f| *f != 0) {
-            let after = metrics::deform(&ctx, &ev, &single(t.fap_id, f64::from(f)));
-            let off = |v: u32| after[skin.0 as usize][v as usize] - g.world[v as usize];
-            for s in &openings.membrane {
-                let blend: glam::DVec3 = s.follows.iter().map(|&(c, w)| off(c) * w).sum();
-                if (off(s.vertex) - blend).length() > 1e-5 * size {
-                    off_rule.push(format!("FAP {} at {f}: vertex {}", t.fap_id, s.vertex));
-                }
+    // Every low-level FAP at its range ends, every viseme and expression at full intensity
+    // (their fold guard may scale contour vertices; the sheets follow that too).
+    let mut cases: Vec<(String, FapValues)> = Vec::new();
+    for t in &c.tables.tables {
+        if t.fap_id >= 3 {
+            let Some(e) = m.fap_table.get(t.fap_id) else {
+                continue;
+            };
+            for f in e.range.into_iter().filter(|f| *f != 0) {
+                cases.push((
+                    format!("FAP {} at {f}", t.fap_id),
+                    single(t.fap_id, f64::from(f)),
+                ));
+            }
+        } else {
+            let mut v = FapValues::new();
+            let select1 = t.high_level_select;
+            if t.fap_id == 1 {
+                v.viseme = Some(VisemeBlend {
+                    select1,
+                    select2: 0,
+                    blend: HIGH_LEVEL_FULL,
+                });
+            } else {
+                v.expression = Some(ExpressionBlend {
+                    select1,
+                    intensity1: HIGH_LEVEL_FULL,
+                    select2: 0,
+                    intensity2: 0.0,
+                });
+            }
+            cases.push((format!("FAP {} select {select1}", t.fap_id), v));
+        }
+    }
+    for (name, values) in &cases {
+        let after = metrics::deform(&ctx, &ev, values);
+        let off = |v: u32| after[skin.0 as usize][v as usize] - g.world[v as usize];
+        for s in &openings.membrane {
+            let blend: glam::DVec3 = s.follows.iter().map(|&(c, w)| off(c) * w).sum();
+            if (off(s.vertex) - blend).length() > 1e-5 * size {
+                off_rule.push(format!("{name}: vertex {}", s.vertex));
             }
         }
     }
+    assert!(
+        cases.iter().filter(|(n, _)| n.contains("select")).count() == 20,
+        "every viseme and expression is checked"
+    );
     assert!(
         off_rule.is_empty(),
         "sheet vertices off the blend: {off_rule:?}"
@@ -156,4 +183,21 @@ fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
         turned, 0,
         "sheet triangles turned over in fear.fap (triangle-frames)"
     );
+}
+
+/// The sheets' inner vertices lie outside every FAP's region polygon, yet move with the
+/// contours around them: the report counts them as following the contours, not as vertices
+/// outside the region (11 FAPs failed the locality check of the 5k face's report before).
+#[test]
+fn the_5k_face_s_report_moves_nothing_outside_a_region() {
+    let (face, c) = face_5k();
+    let report = fdt_report::collect(&face.model, c, &fdt_report::Gate::default());
+    let outside: Vec<(u8, usize)> = report
+        .faps
+        .iter()
+        .filter_map(|f| Some((f.fap, f.checks.locality.as_ref()?.count)))
+        .filter(|(_, n)| *n > 0)
+        .collect();
+    assert!(outside.is_empty(), "FAP, vertices outside: {outside:?}");
+    assert_eq!(report.summary.errors, 0, "{:?}", report.summary);
 }

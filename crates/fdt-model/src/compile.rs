@@ -333,6 +333,10 @@ fn high_level(
                     }
                 }
                 prov.sort();
+                // The guard of the combination may have scaled contour vertices: the sheets
+                // follow what the contours do in the combined table too.
+                let mut t = t;
+                crate::opening::follow_contours(ctx, &mut t, &mut prov);
                 tables.push((t, prov));
             }
         }

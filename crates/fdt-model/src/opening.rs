@@ -63,6 +63,13 @@ pub struct Openings {
     pub membrane: Vec<SheetVertex>,
 }
 
+impl Openings {
+    /// Whether vertex `v` is a sheet's inner vertex, which follows the contours around it.
+    pub fn follows(&self, v: u32) -> bool {
+        membrane_has(&self.membrane, v)
+    }
+}
+
 /// The standard openings of a face mesh (what [`Context::openings`] caches).
 pub(crate) fn of_face(ctx: &Context, mesh: MeshId) -> Openings {
     let f = |g, i| FpId::new(g, i);

@@ -410,8 +410,9 @@ fn transform_peak(env: &Env, n: u8, entry: &FapImpl) -> f64 {
 }
 
 /// Moved vertices outside the FAP's region: on the region's own objects, those the region does
-/// not contain; on any other mesh, all of them unless the entry moves that object rigidly or
-/// by its lower part.
+/// not contain, other than the inner vertices of a sheet that closes an opening (they follow
+/// the contours around them, `fdt_model::opening`); on any other mesh, all of them unless the
+/// entry moves that object rigidly or by its lower part.
 fn locality(
     ctx: &Context,
     n: u8,
@@ -443,7 +444,7 @@ fn locality(
         .copied()
         .filter(|&(m, v)| {
             if own.contains(&m) {
-                reg.as_ref().is_some_and(|r| !r.contains(m, v))
+                reg.as_ref().is_some_and(|r| !r.contains(m, v)) && !ctx.openings_of(m).follows(v)
             } else {
                 !allowed.contains(&m)
             }
