@@ -47,6 +47,10 @@ pub struct Path {
     pub left_surface: bool,
     /// How often the path passed a fold of the frontal view onto another sheet.
     pub sheets: usize,
+    /// Where the FP sits in a recess of the frontal view: towards one end of the range its own
+    /// facets end at it, and the skin found there lies this far off its depth (face z, nearer
+    /// the viewer when positive). The path keeps the FP's depth that way (see [`walk`]).
+    pub recess: Option<f64>,
 }
 
 impl Path {
@@ -163,11 +167,20 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
     let mut sheets = 0;
     let probe = (1e-7 * scale).min(g_end * 1e-3).max(min_step);
     let Some((mut tri, _)) = locate_near(g, None, p0 + d * probe, start.z, jump) else {
+        // The FP's own facets end at it this way (an inner lip corner tucked behind the skin
+        // in front of it). It keeps its depth rather than step onto the skin there: measured
+        // on the MediaPipe face's inner lip corners, the step puts the FP on the surface but
+        // folds the corners whenever the inner and outer corner FAPs act together (the Xface
+        // joy stream: 0 -> 39 triangle-frames, 221 on the reference head).
         breaks.push((f_end, start.z));
+        let recess = s
+            .locate(p0 + d * probe, start.z, |_| true)
+            .map(|h| h.z - start.z);
         return Path {
             breaks,
-            left_surface: true,
+            left_surface: recess.is_none(),
             sheets: 0,
+            recess,
         };
     };
     let mut gg = 0.0;
@@ -219,6 +232,7 @@ pub fn walk(g: &MeshGeom, start: DVec3, dir: DVec2, unit: f64, f_end: f64, scale
         breaks,
         left_surface,
         sheets,
+        recess: None,
     }
 }
 
@@ -234,10 +248,12 @@ pub fn fp_path(
     let mut breaks = Vec::new();
     let mut left = false;
     let mut sheets = 0;
+    let mut recess = None;
     if range[0] < 0 {
         let n = walk(g, start, dir, unit, f64::from(range[0]), scale);
         left |= n.left_surface;
         sheets += n.sheets;
+        recess = recess.or(n.recess);
         breaks.extend(n.breaks.iter().rev().filter(|b| b.0 != 0.0));
     }
     breaks.push((0.0, start.z));
@@ -245,6 +261,7 @@ pub fn fp_path(
         let p = walk(g, start, dir, unit, f64::from(range[1]), scale);
         left |= p.left_surface;
         sheets += p.sheets;
+        recess = recess.or(p.recess);
         breaks.extend(p.breaks.iter().filter(|b| b.0 != 0.0));
     }
     breaks.dedup_by(|a, b| a.0 == b.0);
@@ -252,6 +269,7 @@ pub fn fp_path(
         breaks,
         left_surface: left,
         sheets,
+        recess,
     }
 }
 
@@ -863,6 +881,13 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         notes.push(format!(
             "the FP's path passes {} fold(s) of the frontal view onto the next sheet of the skin",
             path.sheets
+        ));
+    }
+    if let Some(dz) = path.recess {
+        notes.push(format!(
+            "the FP sits in a recess of the frontal view: towards one end of the range its own facets end at it, and the skin found there is {:.3} {} it; it keeps its depth that way, off the neutral surface",
+            dz.abs(),
+            if dz > 0.0 { "in front of" } else { "behind" }
         ));
     }
     if path.left_surface {

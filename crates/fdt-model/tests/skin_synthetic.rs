@@ -135,3 +135,34 @@ fn a_missing_object_or_fp_is_reported_not_compiled() {
     );
     assert!(c.tables.tables.is_empty());
 }
+
+/// An FP in a recess of the frontal view: a fan of facets at depth 0 that ends at the FP
+/// (all of it at x ≤ 0), and in front of it, 0.3 nearer the viewer, a sheet of skin that
+/// covers x ≥ −0.5 (it hides the FP, as the skin at a mouth corner hides the inner corner). Walking towards −x the FP follows its facets; towards +x its own facets end
+/// at it, and it keeps its depth (the path says how far the skin in front is) instead of
+/// stepping onto that skin.
+#[test]
+fn an_fp_in_a_recess_keeps_its_depth_where_its_facets_end() {
+    let positions = vec![
+        DVec3::new(0.0, 0.0, 0.0),   // 0: the FP
+        DVec3::new(-1.0, -1.0, 0.0), // 1..3: its fan, all at x ≤ 0
+        DVec3::new(-1.0, 1.0, 0.0),
+        DVec3::new(-1.0, 0.0, 0.5),
+        DVec3::new(-0.5, -1.0, 0.3), // 4..7: the skin in front, at x ≥ −0.5
+        DVec3::new(2.0, -1.0, 0.3),
+        DVec3::new(2.0, 1.0, 0.3),
+        DVec3::new(-0.5, 1.0, 0.3),
+    ];
+    let triangles = vec![[0, 2, 3], [0, 3, 1], [4, 5, 6], [4, 6, 7]];
+    let model = common::synthetic(positions, triangles, &[("2.4", 0)], 1.0);
+    let ctx = Context::new(&model);
+    let g = ctx.mesh(ctx.role_meshes("skin")[0]).unwrap();
+    let start = g.face[0];
+    let path = fdt_model::slide::fp_path(g, start, glam::DVec2::X, 0.001, [-500, 500], 2.0);
+    let recess = path.recess.expect("the FP's facets end at it towards +x");
+    assert!((recess - 0.3).abs() < 1e-9, "the skin in front: {recess}");
+    assert!(!path.left_surface);
+    assert_eq!(path.z(500.0), start.z, "it keeps its depth towards +x");
+    // Towards −x it follows its fan: z = −0.5·x on the facet [0, 3, 1] along y = 0.
+    assert!((path.z(-500.0) - 0.25).abs() < 1e-9, "{:?}", path.breaks);
+}
