@@ -14,6 +14,7 @@
 //! Whatever the source, every target the tables name must be in the scene: a mesh by its label
 //! and a Transform by its name. A mismatch is an input error that says which file to give.
 
+use std::collections::BTreeSet;
 use std::path::Path;
 
 use fdt_build::{Failure, Session};
@@ -32,6 +33,10 @@ pub struct CompiledModel {
     pub scene: Scene,
     /// The tables; every target is in `scene`.
     pub tables: FaceDefTables,
+    /// Per mesh of `scene`, the triangles that close the mouth and the eyes (their corners
+    /// sorted), where the model's feature points say where those are: only for a model compiled
+    /// here from its semantics.
+    pub closing: Option<Vec<BTreeSet<[u32; 3]>>>,
 }
 
 /// Whether `path` holds a `.fdt` (by its magic bytes, else its extension).
@@ -68,10 +73,12 @@ pub fn load_any(
             };
             let compiled = fdt_build::compile(&face, &opts);
             let scene = fdt_build::output_scene(&face, &compiled)?;
+            let closing = closing_triangles(&face);
             Ok(CompiledModel {
                 name: face.name,
                 scene,
                 tables: compiled.tables,
+                closing: Some(closing),
             })
         }
         None => load_compiled(session, model),
@@ -377,5 +384,30 @@ fn finish(
         name,
         scene,
         tables,
+        closing: None,
     })
+}
+
+/// The triangles that close the mouth and the eyes of each mesh of `face`'s scene (corners
+/// sorted; `fdt_model::opening`): the pivot Transforms of the output scene add nodes, not
+/// meshes, so the meshes are the same.
+fn closing_triangles(face: &fdt_semantics::FaceModel) -> Vec<BTreeSet<[u32; 3]>> {
+    let ctx = fdt_model::Context::new(face);
+    (0..face.scene.meshes.len())
+        .map(|i| {
+            let id = fdt_scene::MeshId(i as u32);
+            let Some(g) = ctx.mesh(id) else {
+                return BTreeSet::new();
+            };
+            ctx.openings(id)
+                .iter()
+                .filter_map(|&t| g.triangles.get(t as usize))
+                .map(|t| {
+                    let mut k = *t;
+                    k.sort_unstable();
+                    k
+                })
+                .collect()
+        })
+        .collect()
 }

@@ -16,6 +16,7 @@
 //! FaceDefTransforms get rotation, translation and scale channels. Keys sit at `frame / fps`;
 //! between keys glTF interpolates linearly.
 
+use std::collections::BTreeSet;
 use std::collections::{BTreeMap, VecDeque};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -153,7 +154,7 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
             format!("{} frames as OBJ in {}", frames.len(), a.output.display())
         }
     };
-    let flips = count_flips(&scene, &ev, &frames);
+    let (flips, closing) = count_flips(&scene, &ev, &frames, model.closing.as_deref());
     if let Some(dir) = &a.png {
         // The header's name is often a path on the machine that wrote the stream.
         let file = a
@@ -163,29 +164,50 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
         let title = format!("{}: {file}", model.name);
         crate::render_cmd::write_frame_pngs(&scene, &ev, &frames, &title, dir, a.size)?;
     }
+    // Every triangle counts; where the model says which triangles close the mouth and the
+    // eyes (they are visible geometry, but no skin), the split is given too.
+    let split = match closing {
+        Some(c) => format!(" ({c} of them in triangles that close the mouth or the eyes)"),
+        None => String::new(),
+    };
     Ok(format!(
-        "played {} frames at {fps} fps on {}: wrote {what}; {flips} triangle flips",
+        "played {} frames at {fps} fps on {}: wrote {what}; {flips} triangle flips{split}",
         frames.len(),
         model.name,
     ))
 }
 
-/// Triangle flips over all frames and meshes (face normals against the neutral face).
-fn count_flips(scene: &Scene, ev: &Evaluator, frames: &[FapValues]) -> usize {
+/// Triangle flips over all frames and meshes (face normals against the neutral face), and
+/// with `closing` (per mesh, the triangles that close an opening, corners sorted) how many of
+/// them are those triangles'.
+fn count_flips(
+    scene: &Scene,
+    ev: &Evaluator,
+    frames: &[FapValues],
+    closing: Option<&[BTreeSet<[u32; 3]>]>,
+) -> (usize, Option<usize>) {
     let neutral = fdt_render::pose::world_positions(scene);
     let tris: Vec<Vec<[u32; 3]>> = (0..scene.meshes.len())
         .map(|i| fdt_render::pose::mesh_triangles(scene, MeshId(i as u32)))
         .collect();
-    frames
-        .iter()
-        .map(|f| {
-            let posed =
-                fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(scene, ev, f));
-            (0..scene.meshes.len())
-                .map(|m| fdt_render::pose::triangle_flips(&neutral[m], &posed[m], &tris[m]))
-                .sum::<usize>()
-        })
-        .sum()
+    let closes = |m: usize, t: &[u32; 3]| {
+        let mut k = *t;
+        k.sort_unstable();
+        closing
+            .and_then(|c| c.get(m))
+            .is_some_and(|c| c.contains(&k))
+    };
+    let (mut all, mut of_closing) = (0, 0);
+    for f in frames {
+        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(scene, ev, f));
+        for m in 0..scene.meshes.len() {
+            for t in fdt_render::pose::flipped_triangles(&neutral[m], &posed[m], &tris[m]) {
+                all += 1;
+                of_closing += usize::from(closes(m, &t));
+            }
+        }
+    }
+    (all, closing.map(|_| of_closing))
 }
 
 /// One OBJ per frame (`frame_0000.obj`, …) with every mesh posed, in world coordinates.

@@ -245,3 +245,50 @@ fn frames_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v.sort();
     v
 }
+
+/// Played from the model and its semantics, the summary says how many of the flips are in
+/// the triangles that close the mouth and the eyes (visible, but no skin): on the MediaPipe
+/// face every flip of the Xface anger stream is. A `.fdt` with its scene knows no feature
+/// points, so its summary gives the total alone.
+#[test]
+fn the_summary_says_how_many_flips_close_an_opening() {
+    let dir = tempfile::tempdir().unwrap();
+    let (obj, toml) = (
+        "models/mediapipe-face/mediapipe-face.obj",
+        "models/mediapipe-face/semantics.toml",
+    );
+    let play = |args: &[&str]| {
+        let o = bin()
+            .arg("play")
+            .args(args)
+            .args(["--fap", "tests/fap/xface/anger.fap", "-o"])
+            .arg(dir.path().join("anger.glb"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert!(o.status.success(), "{err}");
+        err
+    };
+    let err = play(&[obj, toml]);
+    let n = flips(&err);
+    let closing: usize = err
+        .split_once(" triangle flips (")
+        .and_then(|(_, rest)| rest.split(' ').next())
+        .and_then(|c| c.parse().ok())
+        .unwrap_or_else(|| panic!("no split in: {err}"));
+    assert!(n > 0 && closing == n, "{err}");
+    assert!(
+        err.contains("in triangles that close the mouth or the eyes)"),
+        "{err}"
+    );
+
+    let fdt = dir.path().join("face.fdt");
+    bin()
+        .args([obj, toml, "-q", "-o"])
+        .arg(&fdt)
+        .assert()
+        .success();
+    let err = play(&[fdt.to_str().unwrap(), obj]);
+    assert_eq!(flips(&err), n, "{err}");
+    assert!(!err.contains("close the mouth"), "{err}");
+}

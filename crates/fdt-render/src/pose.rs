@@ -84,6 +84,15 @@ pub fn world_positions(scene: &Scene) -> Vec<Vec<DVec3>> {
 /// Number of triangles whose normal turned by more than 90° from `neutral` to `posed` (a
 /// triangle flip: the surface folded over). Degenerate neutral triangles are not counted.
 pub fn triangle_flips(neutral: &[DVec3], posed: &[DVec3], tris: &[[u32; 3]]) -> usize {
+    flipped_triangles(neutral, posed, tris).count()
+}
+
+/// The triangles of `tris` that [`triangle_flips`] counts.
+pub fn flipped_triangles<'a>(
+    neutral: &'a [DVec3],
+    posed: &'a [DVec3],
+    tris: &'a [[u32; 3]],
+) -> impl Iterator<Item = [u32; 3]> + 'a {
     let normal = |p: &[DVec3], t: &[u32; 3]| -> Option<DVec3> {
         let [a, b, c] = [
             p.get(t[0] as usize)?,
@@ -92,12 +101,10 @@ pub fn triangle_flips(neutral: &[DVec3], posed: &[DVec3], tris: &[[u32; 3]]) -> 
         ];
         Some((*b - *a).cross(*c - *a))
     };
-    tris.iter()
-        .filter(|t| {
-            let (Some(n0), Some(n1)) = (normal(neutral, t), normal(posed, t)) else {
-                return false;
-            };
-            n0.length_squared() > 0.0 && n0.dot(n1) <= 0.0
-        })
-        .count()
+    tris.iter().copied().filter(move |t| {
+        let (Some(n0), Some(n1)) = (normal(neutral, t), normal(posed, t)) else {
+            return false;
+        };
+        n0.length_squared() > 0.0 && n0.dot(n1) <= 0.0
+    })
 }
