@@ -16,8 +16,7 @@
 //! FaceDefTransforms get rotation, translation and scale channels. Keys sit at `frame / fps`;
 //! between keys glTF interpolates linearly.
 
-use std::collections::BTreeSet;
-use std::collections::{BTreeMap, VecDeque};
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 

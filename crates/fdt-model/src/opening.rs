@@ -218,24 +218,25 @@ fn lines_a_hole(
     part: impl Iterator<Item = u32>,
     loop_edges: &BTreeSet<(u32, u32)>,
 ) -> bool {
-    let edge = |u: u32, v: u32| (u.min(v), u.max(v));
-    let mut uses: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+    let topo = g.topology();
+    let mut edges: BTreeSet<(u32, u32)> = BTreeSet::new();
     for t in part {
         let [p, q, r] = g.triangles[t as usize];
-        for e in [edge(p, q), edge(q, r), edge(r, p)] {
-            if !loop_edges.contains(&e) {
-                uses.insert(e, 0);
-            }
+        for (u, v) in [(p, q), (q, r), (r, p)] {
+            edges.insert((u.min(v), u.max(v)));
         }
     }
-    for &[p, q, r] in &g.triangles {
-        for e in [edge(p, q), edge(q, r), edge(r, p)] {
-            if let Some(n) = uses.get_mut(&e) {
-                *n += 1;
-            }
-        }
-    }
-    uses.values().any(|&n| n < 2)
+    // An edge of one triangle only is a border of the mesh.
+    edges
+        .iter()
+        .filter(|e| !loop_edges.contains(e))
+        .any(|&(u, v)| {
+            topo.triangles_of(u)
+                .iter()
+                .filter(|&&t| g.triangles[t as usize].contains(&v))
+                .count()
+                < 2
+        })
 }
 
 /// The sheet's vertices off both chains that no triangle outside the sheet uses.
