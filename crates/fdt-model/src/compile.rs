@@ -310,7 +310,7 @@ fn high_level(
                     None => format!("{}: none of its low-level FAPs moves this model", def.name),
                 },
             });
-            if let Some(t) = table {
+            if let Some(mut t) = table {
                 let mut prov = FapProvenance::new(fap_id, None, None);
                 prov.high_level_select = def.number;
                 let faps: std::sync::Arc<[(u8, f64)]> =
@@ -335,7 +335,6 @@ fn high_level(
                 prov.sort();
                 // The guard of the combination may have scaled contour vertices: the sheets
                 // follow what the contours do in the combined table too.
-                let mut t = t;
                 crate::opening::follow_contours(ctx, &mut t, &mut prov);
                 tables.push((t, prov));
             }

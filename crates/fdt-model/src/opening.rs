@@ -246,22 +246,17 @@ fn inner_vertices(
     sa: &BTreeSet<u32>,
     sb: &BTreeSet<u32>,
 ) -> BTreeSet<u32> {
-    if sheet.is_empty() {
-        return BTreeSet::new();
-    }
-    let mut inner: BTreeSet<u32> = sheet
+    let topo = g.topology();
+    sheet
         .iter()
         .flat_map(|&t| g.triangles[t as usize])
         .filter(|v| !sa.contains(v) && !sb.contains(v))
-        .collect();
-    for (t, tri) in g.triangles.iter().enumerate() {
-        if sheet.binary_search(&(t as u32)).is_err() {
-            for v in tri {
-                inner.remove(v);
-            }
-        }
-    }
-    inner
+        .filter(|&v| {
+            topo.triangles_of(v)
+                .iter()
+                .all(|t| sheet.binary_search(t).is_ok())
+        })
+        .collect()
 }
 
 /// The contour vertices sheet vertex `v` follows: where its x crosses each chain, blended by

@@ -775,7 +775,7 @@ fn guard_folds(
         }
         // Triangles with a corner outside the group get that corner as a still member of
         // weight 0: an extra row that is not free.
-        let skip = ctx.guard_openings(m).clone();
+        let skip = ctx.guard_openings(m);
         let mut extra: Vec<GroupVertex> = Vec::new();
         let base = rot.group.len();
         let mut tris = Vec::new();

@@ -134,9 +134,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .iter()
             .map(|(v, _, _)| (m, *v) == reg.fp_vertex)
             .collect();
-        let skip = ctx.guard_openings(m).clone();
+        let skip = ctx.guard_openings(m);
         let unfolded =
-            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, &skip)
+            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, skip)
                 .changed;
         if unfolded > 0 {
             notes.push(format!(
