@@ -206,6 +206,22 @@ fn turn(positions: &[DVec3], row: &[usize], paths: &[Vec<DVec3>], t: &[usize; 3]
     if len == 0.0 { 1.0 } else { n0.dot(n1) / len }
 }
 
+/// Row `r`'s fallback on the surface: `safe[r]` projected by `project` (made on first use and
+/// kept in `projected`), or `safe[r]` itself without a projection.
+fn on_surface<'a>(
+    projected: &'a mut [Option<Vec<DVec3>>],
+    safe: &'a [Vec<DVec3>],
+    project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
+    r: usize,
+) -> Option<&'a Vec<DVec3>> {
+    let s = safe.get(r)?;
+    let Some(project) = project else {
+        return Some(s);
+    };
+    let p = projected.get_mut(r)?;
+    Some(p.get_or_insert_with(|| s.iter().map(|d| project(r, *d)).collect()))
+}
+
 /// [`blend_until_unfolded`] that keeps the blend on a surface where it can.
 ///
 /// With `project` (`project(row, displacement)` returns the displacement of `ids[row]` moved
@@ -228,6 +244,7 @@ pub fn blend_on_surface(
 ) -> usize {
     let has_projection = project.is_some();
     let top = if has_projection { 2.0 } else { 1.0 };
+    let surface = project;
     let project = |r: usize, d: DVec3| project.map_or(d, |p| p(r, d));
     let n = positions.len();
     let row = rows(ids, n);
@@ -244,14 +261,10 @@ pub fn blend_on_surface(
     // A row's path before its first blend step, kept only for the rows that blend: on a dense
     // scan a copy of every path is gigabytes, and most rows never move.
     let mut original: Vec<Option<Vec<DVec3>>> = vec![None; paths.len()];
-    // Without a projection the projected fallback is the fallback itself: no copy.
-    let projected: Option<Vec<Vec<DVec3>>> = has_projection.then(|| {
-        safe.iter()
-            .enumerate()
-            .map(|(r, s)| s.iter().map(|d| project(r, *d)).collect())
-            .collect()
-    });
-    let on_surface: &[Vec<DVec3>] = projected.as_deref().unwrap_or(safe);
+    // A row's fallback projected onto the surface, made when the row first blends past 1
+    // (most never do; each is a nearest-point query per border, whose answer does not depend
+    // on the order of the queries). Without a projection it is the fallback itself.
+    let mut projected: Vec<Option<Vec<DVec3>>> = vec![None; safe.len()];
     let mut lambda = vec![0.0f64; ids.len()];
     let rounds = (top / BLEND_STEP).ceil() as usize + 1;
     // The triangles of each row: after the first round only those with a corner that was
@@ -294,18 +307,21 @@ pub fn blend_on_surface(
             }
             lambda[r] = (lambda[r] + BLEND_STEP).min(top);
             let l = lambda[r];
-            let (Some(path), Some(s), Some(p)) = (paths.get_mut(r), safe.get(r), on_surface.get(r))
-            else {
+            let (Some(path), Some(s)) = (paths.get_mut(r), safe.get(r)) else {
                 continue;
             };
             let o = original[r].get_or_insert_with(|| path.clone());
-            for (k, d) in path.iter_mut().enumerate() {
-                if let (Some(a), Some(b), Some(c)) = (o.get(k), s.get(k), p.get(k)) {
-                    *d = if l <= 1.0 {
-                        project(r, a.lerp(*b, l))
-                    } else {
-                        c.lerp(*b, l - 1.0)
-                    };
+            if l <= 1.0 {
+                for (k, d) in path.iter_mut().enumerate() {
+                    if let (Some(a), Some(b)) = (o.get(k), s.get(k)) {
+                        *d = project(r, a.lerp(*b, l));
+                    }
+                }
+            } else if let Some(p) = on_surface(&mut projected, safe, surface, r) {
+                for (k, d) in path.iter_mut().enumerate() {
+                    if let (Some(b), Some(c)) = (s.get(k), p.get(k)) {
+                        *d = c.lerp(*b, l - 1.0);
+                    }
                 }
             }
         }
@@ -328,7 +344,10 @@ pub fn blend_on_surface(
     }
     for r in 0..ids.len() {
         if back[r]
-            && let (Some(p), Some(c)) = (paths.get_mut(r), on_surface.get(r))
+            && let (Some(p), Some(c)) = (
+                paths.get_mut(r),
+                on_surface(&mut projected, safe, surface, r),
+            )
         {
             p.clone_from(c);
             lambda[r] = 1.0;
