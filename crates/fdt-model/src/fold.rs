@@ -177,33 +177,34 @@ pub fn blend_until_unfolded(
     blend_on_surface(positions, triangles, ids, fixed, paths, safe, skip, None)
 }
 
-/// The moved corners of triangle `t` at border `k`.
-fn moved(
+/// Whether triangle `t`'s normal at some border `k < borders` turns from its neutral normal
+/// to a cosine that `turned` accepts. The corners' rows and the neutral normal are looked up
+/// once per triangle, not per border (the same values, so the same cosines).
+fn turns(
     positions: &[DVec3],
     row: &[usize],
     paths: &[Vec<DVec3>],
     t: &[usize; 3],
-    k: usize,
-) -> [DVec3; 3] {
-    t.map(|v| {
-        positions[v]
-            + row
-                .get(v)
-                .and_then(|r| paths.get(*r))
-                .and_then(|p| p.get(k))
-                .copied()
-                .unwrap_or(DVec3::ZERO)
-    })
-}
-
-/// The cosine of the angle between a triangle's neutral normal and its normal at border `k`.
-fn turn(positions: &[DVec3], row: &[usize], paths: &[Vec<DVec3>], t: &[usize; 3], k: usize) -> f64 {
+    borders: usize,
+    turned: impl Fn(f64) -> bool,
+) -> bool {
     let p0 = t.map(|v| positions[v]);
-    let p1 = moved(positions, row, paths, t, k);
     let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
-    let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
-    let len = n0.length() * n1.length();
-    if len == 0.0 { 1.0 } else { n0.dot(n1) / len }
+    let l0 = n0.length();
+    let path = t.map(|v| row.get(v).and_then(|r| paths.get(*r)));
+    (0..borders).any(|k| {
+        // A corner without a row (or past its path's end) stays: it moves by zero.
+        let p1: [DVec3; 3] = std::array::from_fn(|c| {
+            p0[c]
+                + path[c]
+                    .and_then(|p| p.get(k))
+                    .copied()
+                    .unwrap_or(DVec3::ZERO)
+        });
+        let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+        let len = l0 * n1.length();
+        turned(if len == 0.0 { 1.0 } else { n0.dot(n1) / len })
+    })
 }
 
 /// Row `r`'s fallback on the surface: `safe[r]` projected by `project` (made on first use and
@@ -281,12 +282,20 @@ pub fn blend_on_surface(
     let mut queued = vec![false; tris.len()];
     for _ in 0..rounds {
         let mut bump = vec![false; ids.len()];
+        let bumpable = |v: usize| {
+            let r = row[v];
+            r != usize::MAX && !fixed[r] && lambda[r] < top
+        };
         for t in check.iter().map(|&i| &tris[i as usize]) {
-            if (0..borders).any(|k| turn(positions, &row, paths, t, k) < MIN_NORMAL_COSINE) {
+            // A triangle with no corner left to bump changes nothing: not measured.
+            if t.iter().any(|&v| bumpable(v))
+                && turns(positions, &row, paths, t, borders, |c| {
+                    c < MIN_NORMAL_COSINE
+                })
+            {
                 for &v in t {
-                    let r = row[v];
-                    if r != usize::MAX && !fixed[r] && lambda[r] < top {
-                        bump[r] = true;
+                    if bumpable(v) {
+                        bump[row[v]] = true;
                     }
                 }
             }
@@ -332,12 +341,15 @@ pub fn blend_on_surface(
         check = next;
     }
     let mut back = vec![false; ids.len()];
+    let off_surface = |v: usize| row[v] != usize::MAX && lambda[row[v]] > 1.0;
     for t in &tris {
-        if (0..borders).any(|k| turn(positions, &row, paths, t, k) <= 0.0) {
+        // Only a triangle with a corner off the surface can send one back.
+        if t.iter().any(|&v| off_surface(v))
+            && turns(positions, &row, paths, t, borders, |c| c <= 0.0)
+        {
             for &v in t {
-                let r = row[v];
-                if r != usize::MAX && lambda[r] > 1.0 {
-                    back[r] = true;
+                if off_surface(v) {
+                    back[row[v]] = true;
                 }
             }
         }
