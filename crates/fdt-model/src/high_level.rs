@@ -12,9 +12,8 @@
 //! Transform FAPs in a definition (gaze, head) become FaceDefTransforms scaled by `a_j / 63`.
 
 use fdt_semantics::standard::HighLevelDef;
-use fdt_table::{
-    FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField, vertex_offset,
-};
+use fdt_table::decode::offset_weights;
+use fdt_table::{FaceDefMesh, FaceDefTables, FaceDefTransform, FapTable, TransformField};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
@@ -390,9 +389,17 @@ fn sampled_sums(parts: &[(&FaceDefMesh, f64)], indices: &[u32], size: usize) -> 
         slot[i as usize] = j as u32;
     }
     let mut exact: Vec<Vec<[f64; 3]>> = vec![vec![[0.0; 3]; indices.len()]; FULL as usize + 1];
-    // The valid parts, with the amplitude of each whole `s` and whether their indices are
-    // sorted (as the modelers write them).
-    let valid: Vec<(&FaceDefMesh, usize, usize, Vec<f64>, bool)> = parts
+    // The valid parts, with the decode rule's weights at each whole `s` (`offset_weights`, the
+    // terms `vertex_offset` adds, in its order), the weight of each whole interval (the same
+    // at every `s`), and whether their indices are sorted (as the modelers write them).
+    struct Part<'a> {
+        mesh: &'a FaceDefMesh,
+        n: usize,
+        at: Vec<Vec<(usize, f64)>>,
+        whole: Vec<f64>,
+        sorted: bool,
+    }
+    let valid: Vec<Part> = parts
         .iter()
         .filter_map(|(m, amp)| {
             let n = m.interval_count();
@@ -400,10 +407,20 @@ fn sampled_sums(parts: &[(&FaceDefMesh, f64)], indices: &[u32], size: usize) -> 
             if n == 0 || m.validate().is_err() {
                 return None;
             }
-            let fs: Vec<f64> = (0..=FULL)
-                .map(|s| amp * f64::from(s) / f64::from(FULL))
+            let at: Vec<Vec<(usize, f64)>> = (0..=FULL)
+                .map(|s| offset_weights(&m.borders, z, amp * f64::from(s) / f64::from(FULL)))
                 .collect();
-            Some((*m, n, z, fs, m.indices.is_sorted()))
+            let mut whole = vec![0.0; n];
+            for &(i, w) in at.iter().flat_map(|a| a.iter().skip(1)) {
+                whole[i] = w;
+            }
+            Some(Part {
+                mesh: m,
+                n,
+                at,
+                whole,
+                sorted: m.indices.is_sorted(),
+            })
         })
         .collect();
     // In parallel over blocks of rows, each block of every amplitude's samples written by one
@@ -421,10 +438,14 @@ fn sampled_sums(parts: &[(&FaceDefMesh, f64)], indices: &[u32], size: usize) -> 
         let (lo, hi) = (b * ROW_BLOCK, (b + 1) * ROW_BLOCK);
         // The block's vertices are `indices[lo..hi]` (slots follow the sorted indices).
         let (first, last) = (indices[lo], indices[hi.min(indices.len()) - 1]);
-        for (m, n, z, fs, sorted) in &valid {
+        // A row's whole-interval terms `w·D_i`: the same products at every amplitude, so
+        // made once per row.
+        let mut terms: Vec<[f64; 3]> = Vec::new();
+        for part in &valid {
+            let (m, n) = (part.mesh, part.n);
             // A part's rows for these vertices: a range where its indices are sorted, else
             // every row, filtered.
-            let rows = if *sorted {
+            let rows = if part.sorted {
                 m.indices.partition_point(|i| *i < first)..m.indices.partition_point(|i| *i <= last)
             } else {
                 0..m.indices.len()
@@ -439,8 +460,26 @@ fn sampled_sums(parts: &[(&FaceDefMesh, f64)], indices: &[u32], size: usize) -> 
                     continue;
                 }
                 let row = &m.displacements[r * n..(r + 1) * n];
-                for (e, f) in at.iter_mut().zip(fs) {
-                    let o = vertex_offset(&m.borders, *z, row, *f);
+                terms.clear();
+                terms.extend(
+                    row.iter()
+                        .zip(&part.whole)
+                        .map(|(d, w)| d.map(|x| w * f64::from(x))),
+                );
+                for (e, weights) in at.iter_mut().zip(&part.at) {
+                    // `vertex_offset`: the own interval's term, then the whole intervals'.
+                    let Some((&(k, w), rest)) = weights.split_first() else {
+                        continue;
+                    };
+                    let mut o = [0.0f64; 3];
+                    for c in 0..3 {
+                        o[c] += w * f64::from(row[k][c]);
+                    }
+                    for &(i, _) in rest {
+                        for c in 0..3 {
+                            o[c] += terms[i][c];
+                        }
+                    }
                     let acc = &mut e[j - lo];
                     for c in 0..3 {
                         acc[c] += o[c];
@@ -563,6 +602,7 @@ pub fn integer_borders(exact: &[Vec<[f64; 3]>], tol: f64) -> Vec<i32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use fdt_table::vertex_offset;
 
     /// A deterministic stream of numbers in [-1, 1).
     struct Lcg(u64);
@@ -641,7 +681,10 @@ mod tests {
             let got = crate::in_pool(Some(threads), || {
                 sampled_sums(&used, &indices, size as usize)
             });
-            assert!(got == want, "{threads} threads");
+            let bits = |e: &[Vec<[f64; 3]>]| -> Vec<u64> {
+                e.iter().flatten().flatten().map(|x| x.to_bits()).collect()
+            };
+            assert!(bits(&got) == bits(&want), "{threads} threads");
         }
     }
 

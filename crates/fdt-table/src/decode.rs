@@ -134,7 +134,7 @@ pub fn eval_checked_mesh_table(mesh: &FaceDefMesh, f: f64, out: &mut [[f64; 3]])
     }
     // The interval and the weights of the decode rule depend on `f` only: work them out once,
     // in the order `vertex_offset` adds them, so every vertex gets the same bits as there.
-    let weights = interval_weights(&mesh.borders, z, f);
+    let weights = offset_weights(&mesh.borders, z, f);
     let mut skipped = 0;
     for (d, &idx) in mesh.displacements.chunks_exact(n).zip(&mesh.indices) {
         let Some(slot) = out.get_mut(idx as usize) else {
@@ -157,10 +157,21 @@ pub fn eval_checked_mesh_table(mesh: &FaceDefMesh, f: f64, out: &mut [[f64; 3]])
 
 /// The `(interval, weight)` pairs whose weighted displacements sum to a vertex's offset at
 /// `f`, in the order [`vertex_offset`] adds them: `f`'s own interval first, then the whole
-/// intervals between 0 and its anchor border.
-fn interval_weights(borders: &[i32], z: usize, f: f64) -> Vec<(usize, f64)> {
-    // `z < borders.len()` and `borders.len() >= 2` (callers check), so every index below is in
-    // range: `k ≤ len − 2`, `a ≤ k + 1 ≤ len − 1`.
+/// intervals between 0 and its anchor border. A whole interval `i` always has the weight
+/// `I_{i+1} − I_i` (`i ≥ z`) or `I_i − I_{i+1}` (`i < z`), whatever `f`.
+///
+/// For a caller that evaluates many vertices at one `f`: `Σ w·D_i` over the pairs, added in
+/// their order to a zero offset, is [`vertex_offset`] bit for bit. Needs `z < borders.len()`
+/// and at least two borders (else the weights are meaningless, but it never panics).
+///
+/// ```
+/// use fdt_table::decode::offset_weights;
+/// assert_eq!(offset_weights(&[-1000, 0, 500, 1000], 1, 600.0), vec![(2, 100.0), (1, 500.0)]);
+/// assert_eq!(offset_weights(&[-1000, 0, 500, 1000], 1, -250.0), vec![(0, -250.0)]);
+/// ```
+pub fn offset_weights(borders: &[i32], z: usize, f: f64) -> Vec<(usize, f64)> {
+    // With `z < borders.len()` and `borders.len() >= 2` every index below is in range:
+    // `k ≤ len − 2`, `a ≤ k + 1 ≤ len − 1`.
     let b = |i: usize| f64::from(borders.get(i).copied().unwrap_or(0));
     let k = interval_of(borders, f);
     let a = anchor_border(k, z);
