@@ -96,6 +96,10 @@ pub fn limit_weights(
     let nd = displacements.len();
     let mut idx: Vec<[usize; 3]> = Vec::new();
     let mut slopes: Vec<[f64; 3]> = Vec::new();
+    // Per triangle, which corners are free; per slope, the squared norm over the free
+    // corners that a push divides by (the same sum as where it is used, made once).
+    let mut frees: Vec<[bool; 3]> = Vec::new();
+    let mut denoms: Vec<f64> = Vec::new();
     for (t, tri) in triangles.iter().enumerate() {
         let tri = tri.map(|v| v as usize);
         if tri.iter().any(|&i| i >= n) || !tri.iter().any(|&i| free[i]) {
@@ -109,8 +113,12 @@ pub fn limit_weights(
             continue;
         };
         idx.push(tri);
+        let f = tri.map(|i| free[i]);
+        frees.push(f);
         for d in displacements {
-            slopes.push(c.map(|ci| d.dot(ci)));
+            let s = c.map(|ci| d.dot(ci));
+            slopes.push(s);
+            denoms.push((0..3).filter(|&k| f[k]).map(|k| s[k] * s[k]).sum());
         }
     }
     // Project onto a slightly stricter limit so that the rounds converge from inside.
@@ -122,8 +130,10 @@ pub fn limit_weights(
         Some(projection::STALL_ROUNDS),
         |r, w, pushes| {
             let tri = &idx[r];
+            let f = &frees[r];
             let mut verdict = Verdict::default();
-            for s in &slopes[r * nd..(r + 1) * nd] {
+            let range = r * nd..(r + 1) * nd;
+            for (s, &denom) in slopes[range.clone()].iter().zip(&denoms[range]) {
                 let val: f64 = (0..3).map(|k| w[tri[k]] * s[k]).sum();
                 if val >= -limit {
                     continue;
@@ -132,12 +142,11 @@ pub fn limit_weights(
                 verdict.flipped |= val <= -1.0;
                 verdict.excess = verdict.excess.max(-limit - val);
                 let need = -target - val;
-                let denom: f64 = (0..3).filter(|&k| free[tri[k]]).map(|k| s[k] * s[k]).sum();
                 if denom <= 0.0 {
                     continue;
                 }
                 for k in 0..3 {
-                    if free[tri[k]] {
+                    if f[k] {
                         pushes.push(tri[k], need * s[k] / denom);
                     }
                 }
@@ -914,7 +923,6 @@ pub fn turned_over_by_paths(
     let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
     let row = rows(ids, n);
-    let offset = |v: usize, k: usize| row_offset(&row, paths, v, k).unwrap_or(DVec3::ZERO);
     triangles
         .iter()
         .enumerate()
@@ -930,8 +938,11 @@ pub fn turned_over_by_paths(
             let p = tri.map(|v| positions[v]);
             let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
             let nn = n0.length_squared();
+            // The corners' paths looked up once, not per sample (zero past a path's end, as
+            // `row_offset` gives).
+            let path = tri.map(|v| paths.get(row[v]).map_or(&[][..], Vec::as_slice));
             (0..samples).any(|k| {
-                let u = tri.map(|v| offset(v, k));
+                let u = path.map(|p| p.get(k).copied().unwrap_or(DVec3::ZERO));
                 u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, [1.0; 3]) <= 0.0
             })
         })

@@ -40,23 +40,23 @@ pub struct Verdict {
 
 /// The pushes of one round, gathered per vertex.
 pub struct Pushes {
-    acc: Vec<f64>,
-    cnt: Vec<u32>,
+    /// Per vertex, the sum of its pushes and their count, side by side: one cache line per
+    /// push on a large mesh, where pushes land all over it.
+    acc: Vec<(f64, u32)>,
     touched: Vec<usize>,
 }
 
 impl Pushes {
     fn new(n: usize) -> Self {
         Pushes {
-            acc: vec![0.0; n],
-            cnt: vec![0; n],
+            acc: vec![(0.0, 0); n],
             touched: Vec::new(),
         }
     }
 
     /// Asks vertex `v` to move by `delta` (one of the pushes it averages).
     pub fn push(&mut self, v: usize, delta: f64) {
-        let (Some(a), Some(c)) = (self.acc.get_mut(v), self.cnt.get_mut(v)) else {
+        let Some((a, c)) = self.acc.get_mut(v) else {
             return;
         };
         if *c == 0 {
@@ -210,8 +210,7 @@ pub fn run(
                 if since >= limit {
                     // The pushes of this round are not applied: the state is the one visited.
                     for &v in &pushes.touched {
-                        pushes.acc[v] = 0.0;
-                        pushes.cnt[v] = 0;
+                        pushes.acc[v] = (0.0, 0);
                     }
                     pushes.touched.clear();
                     break;
@@ -219,10 +218,8 @@ pub fn run(
             }
         }
         for &v in &pushes.touched {
-            let new =
-                (values[v] + pushes.acc[v] / f64::from(pushes.cnt[v])).clamp(range.0, range.1);
-            pushes.acc[v] = 0.0;
-            pushes.cnt[v] = 0;
+            let (sum, count) = std::mem::take(&mut pushes.acc[v]);
+            let new = (values[v] + sum / f64::from(count)).clamp(range.0, range.1);
             if new != values[v] {
                 if stall.is_some() {
                     undo.push((v, values[v]));
