@@ -25,8 +25,10 @@ fn face_5k() -> &'static (BenchFace, Compiled) {
     })
 }
 
-/// Triangles turned over at the two range ends together, per FAP, on the 5k face today.
-const KNOWN: &[(u8, usize)] = &[(3, 2), (6, 7), (7, 7), (35, 8), (36, 8), (53, 8), (54, 8)];
+/// Triangles turned over at the two range ends together, per FAP, on the 5k face today (the
+/// outer brows 35/36 turned 8 each before their on-surface blend stepped only where it tilts
+/// no triangle further).
+const KNOWN: &[(u8, usize)] = &[(3, 2), (6, 7), (7, 7), (35, 6), (36, 6), (53, 8), (54, 8)];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {

@@ -206,14 +206,101 @@ fn turn(positions: &[DVec3], row: &[usize], paths: &[Vec<DVec3>], t: &[usize; 3]
     if len == 0.0 { 1.0 } else { n0.dot(n1) / len }
 }
 
+/// A row's path at blend parameter `l` from its original path `o` towards its fallback `s`
+/// (`p`: the fallback projected onto the surface): up to 1 the blend projected, beyond it from
+/// the projected fallback towards the fallback itself.
+fn blend_step(
+    o: &[DVec3],
+    s: &[DVec3],
+    p: &[DVec3],
+    l: f64,
+    project: impl Fn(DVec3) -> DVec3,
+) -> Vec<DVec3> {
+    o.iter()
+        .zip(s)
+        .zip(p)
+        .map(|((a, b), c)| {
+            if l <= 1.0 {
+                project(a.lerp(*b, l))
+            } else {
+                c.lerp(*b, l - 1.0)
+            }
+        })
+        .collect()
+}
+
+/// Cosines and shortfalls closer than this count as equal in [`Tilt`]'s comparisons, so that
+/// a mirror image of the mesh, whose numbers differ in the last bits, takes the same steps.
+const TILT_TIE: f64 = 1e-9;
+
+/// How far a row's triangles tilt: the least cosine between a triangle's neutral and moved
+/// normal over its borders, and the summed shortfall below [`MIN_NORMAL_COSINE`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Tilt {
+    least: f64,
+    shortfall: f64,
+}
+
+impl Tilt {
+    /// Better in the least cosine, or as good there and no more short of the limit in sum;
+    /// "as good" within [`TILT_TIE`] (see there).
+    fn no_worse_than(self, before: Tilt) -> bool {
+        self.least > before.least + TILT_TIE
+            || (self.least >= before.least - TILT_TIE
+                && self.shortfall <= before.shortfall + TILT_TIE)
+    }
+}
+
+/// The [`Tilt`] of the triangles `of_row` (indices into `tris`) of row `r`, with `alt` in place
+/// of that row's path when given.
+fn row_tilt(
+    positions: &[DVec3],
+    row: &[usize],
+    paths: &[Vec<DVec3>],
+    tris: &[[usize; 3]],
+    of_row: &[u32],
+    r: usize,
+    alt: Option<&[DVec3]>,
+) -> Tilt {
+    let borders = paths.first().map_or(0, Vec::len);
+    let offset = |v: usize, k: usize| -> DVec3 {
+        let rv = row[v];
+        let path = if rv == r { alt } else { None };
+        path.or_else(|| paths.get(rv).map(Vec::as_slice))
+            .and_then(|p| p.get(k))
+            .copied()
+            .unwrap_or(DVec3::ZERO)
+    };
+    let mut tilt = Tilt {
+        least: f64::INFINITY,
+        shortfall: 0.0,
+    };
+    for t in of_row.iter().map(|&i| &tris[i as usize]) {
+        let p0 = t.map(|v| positions[v]);
+        let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+        for k in 0..borders {
+            let p1 = t.map(|v| positions[v] + offset(v, k));
+            let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+            let len = n0.length() * n1.length();
+            let c = if len == 0.0 { 1.0 } else { n0.dot(n1) / len };
+            tilt.least = tilt.least.min(c);
+            tilt.shortfall += (MIN_NORMAL_COSINE - c).max(0.0);
+        }
+    }
+    tilt
+}
+
 /// [`blend_until_unfolded`] that keeps the blend on a surface where it can.
 ///
 /// With `project` (`project(row, displacement)` returns the displacement of `ids[row]` moved
 /// to the nearest point of the neutral surface) a vertex blends in two stages, λ ∈ [0, 2]:
 /// up to 1 towards its fallback projected onto the surface (it slides along the skin), and
 /// beyond 1, only where the projected fallback still turns a triangle, off the surface towards
-/// the fallback itself. Vertices of a triangle that stays turned over even there go back to
-/// the surface: leaving it bought nothing. Without `project` this is [`blend_until_unfolded`].
+/// the fallback itself. Each step is taken only where it leaves the vertex's own triangles no
+/// more tilted (on a curved sheet a step towards the fallback can tilt them further: it would
+/// leave the skin for nothing). Vertices of a triangle that stays turned over even there go
+/// back to the surface: leaving it bought nothing. Without `project` this is
+/// [`blend_until_unfolded`], which takes every step.
 /// Returns how many vertices were blended.
 #[allow(clippy::too_many_arguments)]
 pub fn blend_on_surface(
@@ -281,6 +368,24 @@ pub fn blend_on_surface(
         if !bump.iter().any(|b| *b) {
             break;
         }
+        if has_projection {
+            // On the skin, a step towards the fallback is taken only where it does not make
+            // the row's own triangles worse: on a curved sheet the fallback can tilt them
+            // further, and then the step would leave the skin and buy nothing.
+            for r in 0..ids.len() {
+                if bump[r] {
+                    let l = (lambda[r] + BLEND_STEP).min(top);
+                    let o = original[r].as_deref().unwrap_or(&paths[r]);
+                    let step = blend_step(o, &safe[r], &on_surface[r], l, |d| project(r, d));
+                    let now = row_tilt(positions, &row, paths, &tris, &of_row[r], r, None);
+                    let next = row_tilt(positions, &row, paths, &tris, &of_row[r], r, Some(&step));
+                    bump[r] = next.no_worse_than(now);
+                }
+            }
+            if !bump.iter().any(|b| *b) {
+                break;
+            }
+        }
         let mut next = Vec::new();
         for r in 0..ids.len() {
             if !bump[r] {
@@ -299,15 +404,7 @@ pub fn blend_on_surface(
                 continue;
             };
             let o = original[r].get_or_insert_with(|| path.clone());
-            for (k, d) in path.iter_mut().enumerate() {
-                if let (Some(a), Some(b), Some(c)) = (o.get(k), s.get(k), p.get(k)) {
-                    *d = if l <= 1.0 {
-                        project(r, a.lerp(*b, l))
-                    } else {
-                        c.lerp(*b, l - 1.0)
-                    };
-                }
-            }
+            *path = blend_step(o, s, p, l, |d| project(r, d));
         }
         next.sort_unstable();
         for &i in &next {
@@ -1074,6 +1171,39 @@ mod tests {
         // The off-surface blend unfolds too, but lifts the blended vertices off the plane.
         blend_until_unfolded(&p, &t, &ids, &fixed, &mut off, &safe, &none);
         assert!(off[1][1].z > 0.0);
+    }
+
+    #[test]
+    fn blending_on_the_surface_takes_no_step_that_tilts_further() {
+        // Vertex 2 sits lifted off the strip (its triangles tilt past the limit), and its
+        // fallback lifts it further: every step towards it would tilt them more, so none is
+        // taken. Off the surface (no projection) every step is taken.
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        let fixed = vec![false; p.len()];
+        let mut paths: Vec<Vec<DVec3>> = vec![vec![DVec3::ZERO; 2]; p.len()];
+        paths[2][1] = DVec3::new(0.0, 0.0, 0.15);
+        let mut safe = paths.clone();
+        safe[2][1] = DVec3::new(0.0, 0.0, 0.3);
+        let row: Vec<usize> = (0..p.len()).collect();
+        let tris: Vec<[usize; 3]> = t.iter().map(|x| x.map(|v| v as usize)).collect();
+        assert!((0..tris.len()).any(|i| turn(&p, &row, &paths, &tris[i], 1) < MIN_NORMAL_COSINE));
+        let start = paths.clone();
+        let anywhere = |_: usize, v: DVec3| v;
+        let none = BTreeSet::new();
+        blend_on_surface(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut paths,
+            &safe,
+            &none,
+            Some(&anywhere),
+        );
+        assert_eq!(paths, start);
+        blend_until_unfolded(&p, &t, &ids, &fixed, &mut paths, &safe, &none);
+        assert_eq!(paths[2][1], safe[2][1]);
     }
 
     #[test]

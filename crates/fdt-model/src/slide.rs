@@ -14,7 +14,8 @@
 //! surface depths would turn a triangle over at some border, the vertices of that triangle blend
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
-//! skin, and leaves it only where the projected blend still turns a triangle. Where the FP's
+//! skin, steps only where it tilts no triangle further, and leaves the skin only where the
+//! projected blend still turns a triangle. Where the FP's
 //! path has a cliff in depth (the step off the lip line onto the lip's front), a second
 //! fallback follows its depth limited to [`MAX_SLOPE`], kept when it turns no more triangles
 //! and leaves the skin less ([`limited_depths`]). A last check
@@ -407,11 +408,14 @@ fn localise(
 
 /// The slides whose fold guard blends along the neutral surface (see
 /// [`fold::blend_on_surface`]) rather than off it, towards the FP's depth change by weight:
-/// the outer and middle brows, whose skin is one open sheet. Measured on the shipped models:
-/// for the inner brows (31, 32) the on-surface blend moves the brow onto the lid's fold where
-/// the anger expression then turns two triangles, and on the lips the nearest surface point
-/// lies on the other lip or the lip's underside, so visemes fold more; those keep the
-/// off-surface blend.
+/// the outer and middle brows, whose skin is one open sheet. The blend takes a step only where it leaves the vertex's triangles no more tilted.
+/// The inner brows (31, 32) keep the off-surface blend: on the skin it moves them onto the
+/// lid's fold, where the 5k bench face then folds four triangles at −400 (the anger expression
+/// turned two on the shipped models before the step rule). On the lips the nearest surface
+/// point lies on the other lip or the lip's underside, so visemes fold more, and the step rule
+/// there (measured: the Xface streams fold 967 / 161 / 1451 triangle-frames on the reference
+/// head, against 0 / 0 / 187) lets combined lip FAPs fold: they keep the off-surface blend,
+/// which takes every step.
 pub const ON_SURFACE_BLEND: &[u8] = &[33, 34, 35, 36];
 
 /// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a

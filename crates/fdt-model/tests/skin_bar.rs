@@ -76,8 +76,10 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// view. Vertices that frontal localisation cannot place go to the nearest point of the skin
 /// (18, 37 and 38 now meet the bar); the fold guard stretched the falloffs, so more of each
 /// lip and brow region moves, and departs where it follows the FP's depth. The middle and
-/// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`) and leave it only
-/// where that still turns a triangle; the inner brows and the lips still blend off it. The
+/// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`), step only where
+/// that tilts no triangle further (33/34 were 0.16 before that rule, now within the bar) and
+/// leave it only where that still turns a triangle; the inner brows and the lips still blend
+/// off it. The
 /// inner brows' regions reach down the side of the nose since their fold-free range end
 /// (0.3601, was 0.3600). Where the FP's own path steps off the lip line onto the lip's front
 /// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
@@ -106,8 +108,6 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (13, 1.0),
     (31, 0.361),
     (32, 0.361),
-    (33, 0.16),
-    (34, 0.16),
     (35, 0.22),
     (36, 0.22),
     (51, 0.56),
