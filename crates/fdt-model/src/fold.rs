@@ -1228,7 +1228,10 @@ mod tests {
         safe[2][1] = DVec3::new(0.0, 0.0, 0.3);
         let row: Vec<usize> = (0..p.len()).collect();
         let tris: Vec<[usize; 3]> = t.iter().map(|x| x.map(|v| v as usize)).collect();
-        assert!((0..tris.len()).any(|i| turn(&p, &row, &paths, &tris[i], 1) < MIN_NORMAL_COSINE));
+        assert!(
+            tris.iter()
+                .any(|t| turns(&p, &row, &paths, t, 2, |c| c < MIN_NORMAL_COSINE))
+        );
         let start = paths.clone();
         let anywhere = |_: usize, v: DVec3| v;
         let none = BTreeSet::new();
