@@ -492,6 +492,88 @@ pub fn unfold_paths(
     paths: &mut [Vec<DVec3>],
     skip: &BTreeSet<u32>,
 ) -> Unfolded {
+    scale_paths(positions, triangles, ids, fixed, paths, skip).0
+}
+
+/// [`unfold_paths`] for a group that slides on a surface: the paths it scales are chords off
+/// the surface, so each is put back on it (`project(row, offset)`: the offset moved to the
+/// nearest point of the surface, as in [`blend_on_surface`]) where that leaves every triangle
+/// the scaled rows touch at least [`MIN_PATH_ORIENTATION`] of its orientation (or no less than
+/// the chords left it) and turns no more triangles over.
+#[allow(clippy::too_many_arguments)]
+pub fn unfold_paths_on_surface(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    fixed: &[bool],
+    paths: &mut [Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+    project: &dyn Fn(usize, DVec3) -> DVec3,
+) -> Unfolded {
+    let (unfolded, scaled) = scale_paths(positions, triangles, ids, fixed, paths, skip);
+    if scaled.is_empty() {
+        return unfolded;
+    }
+    let n = positions.len();
+    let row = rows(ids, n);
+    let touched: Vec<[usize; 3]> = triangles
+        .iter()
+        .enumerate()
+        .filter(|(t, _)| !skip.contains(&(*t as u32)))
+        .map(|(_, t)| t.map(|v| v as usize))
+        .filter(|t| {
+            t.iter().all(|&v| v < n) && t.iter().any(|&v| scaled.binary_search(&row[v]).is_ok())
+        })
+        .collect();
+    // The least orientation n·n′/|n|² of the touched triangles over the samples.
+    let least = |paths: &[Vec<DVec3>]| -> f64 {
+        let samples = paths.first().map_or(0, Vec::len);
+        let mut least = f64::INFINITY;
+        for t in &touched {
+            let p0 = t.map(|v| positions[v]);
+            let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+            let nn = n0.length_squared();
+            if nn == 0.0 {
+                continue;
+            }
+            for k in 0..samples {
+                let p1 =
+                    t.map(|v| positions[v] + row_offset(&row, paths, v, k).unwrap_or_default());
+                least = least.min(n0.dot((p1[1] - p1[0]).cross(p1[2] - p1[0])) / nn);
+            }
+        }
+        least
+    };
+    let chords: Vec<Vec<DVec3>> = scaled.iter().map(|&r| paths[r].clone()).collect();
+    let before = least(paths);
+    for &r in &scaled {
+        for d in paths[r].iter_mut() {
+            *d = project(r, *d);
+        }
+    }
+    let after = least(paths);
+    let turned = turned_over_by_paths(positions, triangles, ids, paths, skip);
+    if after >= before.min(MIN_PATH_ORIENTATION) && turned <= unfolded.turned {
+        return Unfolded {
+            changed: unfolded.changed,
+            turned,
+        };
+    }
+    for (&r, c) in scaled.iter().zip(chords) {
+        paths[r] = c;
+    }
+    unfolded
+}
+
+/// [`unfold_paths`], with the rows it scaled (ascending).
+fn scale_paths(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    fixed: &[bool],
+    paths: &mut [Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+) -> (Unfolded, Vec<usize>) {
     // Nothing turned is the common case: counted from the rows, without the problem's copy
     // of every path (the same count as the problem's own).
     let before = turned_over_by_paths(positions, triangles, ids, paths, skip);
@@ -500,7 +582,7 @@ pub fn unfold_paths(
         turned: before,
     };
     if before == 0 {
-        return unchanged;
+        return (unchanged, Vec::new());
     }
     let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
@@ -512,13 +594,13 @@ pub fn unfold_paths(
     let mut scale = vec![1.0; problem.vertex.len()];
     let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
     if after >= before {
-        return unchanged;
+        return (unchanged, Vec::new());
     }
     let mut factor = vec![1.0; n];
     for (l, &v) in problem.vertex.iter().enumerate() {
         factor[v] = scale[l];
     }
-    let mut changed = 0;
+    let mut scaled = Vec::new();
     for (r, &v) in ids.iter().enumerate() {
         let Some(k) = factor.get(v as usize).copied() else {
             continue;
@@ -526,17 +608,20 @@ pub fn unfold_paths(
         if k != 1.0
             && let Some(p) = paths.get_mut(r)
         {
-            changed += 1;
+            scaled.push(r);
             for d in p.iter_mut() {
                 *d *= k;
             }
         }
     }
     // The problem counts the scaled offsets with the arithmetic of `turned_over_by_paths`.
-    Unfolded {
-        changed,
-        turned: after,
-    }
+    (
+        Unfolded {
+            changed: scaled.len(),
+            turned: after,
+        },
+        scaled,
+    )
 }
 
 /// What [`unfold_paths`] did: how many paths it scaled, and how many triangles the paths
@@ -1248,6 +1333,34 @@ mod tests {
         assert_eq!(paths, start);
         blend_until_unfolded(&p, &t, &ids, &fixed, &mut paths, &safe, &none);
         assert_eq!(paths[2][1], safe[2][1]);
+    }
+
+    #[test]
+    fn scaled_paths_go_back_onto_the_surface_where_that_folds_nothing() {
+        // Vertex 1 runs past vertex 2 (a fold) and lifts off the plane z = 0; the last check
+        // scales its path, a chord that leaves the plane. On the surface the scaled path is put
+        // back on the plane: the frontal motion, and so every orientation, is that of the chord.
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        let fixed: Vec<bool> = p.iter().map(|q| q.x == 0.0).collect();
+        let mut chords: Vec<Vec<DVec3>> = vec![vec![DVec3::ZERO; 2]; p.len()];
+        chords[1][1] = DVec3::new(0.6, 0.0, 0.05);
+        let mut on_plane = chords.clone();
+        let none = BTreeSet::new();
+        let scaled = unfold_paths(&p, &t, &ids, &fixed, &mut chords, &none);
+        assert_eq!((scaled.changed, scaled.turned), (1, 0));
+        assert!(chords[1][1].z > 0.0, "the chord leaves the plane");
+        let flat = |_: usize, v: DVec3| v.with_z(0.0);
+        let put = unfold_paths_on_surface(&p, &t, &ids, &fixed, &mut on_plane, &none, &flat);
+        assert_eq!(put, scaled);
+        assert_eq!(on_plane[1][1], chords[1][1].with_z(0.0));
+        // A "surface" whose nearest point undoes the scaling would fold again: the chords stay.
+        let mut kept = vec![vec![DVec3::ZERO; 2]; p.len()];
+        kept[1][1] = DVec3::new(0.6, 0.0, 0.05);
+        let back = |r: usize, v: DVec3| if r == 1 { DVec3::new(0.6, 0.0, 0.0) } else { v };
+        let put = unfold_paths_on_surface(&p, &t, &ids, &fixed, &mut kept, &none, &back);
+        assert_eq!(put, scaled);
+        assert_eq!(kept, chords);
     }
 
     #[test]
