@@ -484,6 +484,13 @@ pub const MIN_PATH_ORIENTATION: f64 = 0.1;
 /// less than [`MIN_PATH_ORIENTATION`] of its orientation. `fixed` rows (the FP) keep their
 /// paths. The paths change only when that folds fewer triangles. Returns how many paths
 /// changed and how many triangles are still turned over.
+///
+/// For a group that slides on a surface, `project(row, offset)` moves an offset to the nearest
+/// point of the surface (as in [`blend_on_surface`]): the scaled paths are chords off it, and
+/// each goes back onto it where that leaves every triangle the scaled rows touch at least
+/// [`MIN_PATH_ORIENTATION`] of its orientation (or no less than the chords left it) and turns no
+/// more triangles over.
+#[allow(clippy::too_many_arguments)]
 pub fn unfold_paths(
     positions: &[DVec3],
     triangles: &[[u32; 3]],
@@ -491,31 +498,58 @@ pub fn unfold_paths(
     fixed: &[bool],
     paths: &mut [Vec<DVec3>],
     skip: &BTreeSet<u32>,
+    project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
 ) -> Unfolded {
-    scale_paths(positions, triangles, ids, fixed, paths, skip).0
-}
-
-/// [`unfold_paths`] for a group that slides on a surface: the paths it scales are chords off
-/// the surface, so each is put back on it (`project(row, offset)`: the offset moved to the
-/// nearest point of the surface, as in [`blend_on_surface`]) where that leaves every triangle
-/// the scaled rows touch at least [`MIN_PATH_ORIENTATION`] of its orientation (or no less than
-/// the chords left it) and turns no more triangles over.
-#[allow(clippy::too_many_arguments)]
-pub fn unfold_paths_on_surface(
-    positions: &[DVec3],
-    triangles: &[[u32; 3]],
-    ids: &[u32],
-    fixed: &[bool],
-    paths: &mut [Vec<DVec3>],
-    skip: &BTreeSet<u32>,
-    project: &dyn Fn(usize, DVec3) -> DVec3,
-) -> Unfolded {
-    let (unfolded, scaled) = scale_paths(positions, triangles, ids, fixed, paths, skip);
-    if scaled.is_empty() {
-        return unfolded;
+    // Nothing turned is the common case: counted from the rows, without the problem's copy
+    // of every path (the same count as the problem's own).
+    let before = turned_over_by_paths(positions, triangles, ids, paths, skip);
+    let unchanged = Unfolded {
+        changed: 0,
+        turned: before,
+    };
+    if before == 0 {
+        return unchanged;
     }
     let n = positions.len();
+    let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
+    // The last row of a vertex listed twice is the one that counts.
     let row = rows(ids, n);
+    let problem = ScaleProblem::new(positions, triangles, skip, samples, n, |v, k| {
+        row_offset(&row, paths, v, k).map(|d| (d, !fixed.get(row[v]).copied().unwrap_or(true)))
+    });
+    let mut scale = vec![1.0; problem.vertex.len()];
+    let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
+    if after >= before {
+        return unchanged;
+    }
+    let mut factor = vec![1.0; n];
+    for (l, &v) in problem.vertex.iter().enumerate() {
+        factor[v] = scale[l];
+    }
+    let mut scaled = Vec::new();
+    for (r, &v) in ids.iter().enumerate() {
+        let Some(k) = factor.get(v as usize).copied() else {
+            continue;
+        };
+        if k != 1.0
+            && let Some(p) = paths.get_mut(r)
+        {
+            scaled.push(r);
+            for d in p.iter_mut() {
+                *d *= k;
+            }
+        }
+    }
+    // The problem counts the scaled offsets with the arithmetic of `turned_over_by_paths`.
+    let unfolded = Unfolded {
+        changed: scaled.len(),
+        turned: after,
+    };
+    let Some(project) = project else {
+        return unfolded;
+    };
+    // On a surface the scaled paths are chords off it: each goes back onto it where that
+    // leaves the triangles as clear of the fold.
     let touched: Vec<[usize; 3]> = triangles
         .iter()
         .enumerate()
@@ -563,65 +597,6 @@ pub fn unfold_paths_on_surface(
         paths[r] = c;
     }
     unfolded
-}
-
-/// [`unfold_paths`], with the rows it scaled (ascending).
-fn scale_paths(
-    positions: &[DVec3],
-    triangles: &[[u32; 3]],
-    ids: &[u32],
-    fixed: &[bool],
-    paths: &mut [Vec<DVec3>],
-    skip: &BTreeSet<u32>,
-) -> (Unfolded, Vec<usize>) {
-    // Nothing turned is the common case: counted from the rows, without the problem's copy
-    // of every path (the same count as the problem's own).
-    let before = turned_over_by_paths(positions, triangles, ids, paths, skip);
-    let unchanged = Unfolded {
-        changed: 0,
-        turned: before,
-    };
-    if before == 0 {
-        return (unchanged, Vec::new());
-    }
-    let n = positions.len();
-    let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    // The last row of a vertex listed twice is the one that counts.
-    let row = rows(ids, n);
-    let problem = ScaleProblem::new(positions, triangles, skip, samples, n, |v, k| {
-        row_offset(&row, paths, v, k).map(|d| (d, !fixed.get(row[v]).copied().unwrap_or(true)))
-    });
-    let mut scale = vec![1.0; problem.vertex.len()];
-    let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
-    if after >= before {
-        return (unchanged, Vec::new());
-    }
-    let mut factor = vec![1.0; n];
-    for (l, &v) in problem.vertex.iter().enumerate() {
-        factor[v] = scale[l];
-    }
-    let mut scaled = Vec::new();
-    for (r, &v) in ids.iter().enumerate() {
-        let Some(k) = factor.get(v as usize).copied() else {
-            continue;
-        };
-        if k != 1.0
-            && let Some(p) = paths.get_mut(r)
-        {
-            scaled.push(r);
-            for d in p.iter_mut() {
-                *d *= k;
-            }
-        }
-    }
-    // The problem counts the scaled offsets with the arithmetic of `turned_over_by_paths`.
-    (
-        Unfolded {
-            changed: scaled.len(),
-            turned: after,
-        },
-        scaled,
-    )
 }
 
 /// What [`unfold_paths`] did: how many paths it scaled, and how many triangles the paths
@@ -1347,18 +1322,18 @@ mod tests {
         chords[1][1] = DVec3::new(0.6, 0.0, 0.05);
         let mut on_plane = chords.clone();
         let none = BTreeSet::new();
-        let scaled = unfold_paths(&p, &t, &ids, &fixed, &mut chords, &none);
+        let scaled = unfold_paths(&p, &t, &ids, &fixed, &mut chords, &none, None);
         assert_eq!((scaled.changed, scaled.turned), (1, 0));
         assert!(chords[1][1].z > 0.0, "the chord leaves the plane");
         let flat = |_: usize, v: DVec3| v.with_z(0.0);
-        let put = unfold_paths_on_surface(&p, &t, &ids, &fixed, &mut on_plane, &none, &flat);
+        let put = unfold_paths(&p, &t, &ids, &fixed, &mut on_plane, &none, Some(&flat));
         assert_eq!(put, scaled);
         assert_eq!(on_plane[1][1], chords[1][1].with_z(0.0));
         // A "surface" whose nearest point undoes the scaling would fold again: the chords stay.
         let mut kept = vec![vec![DVec3::ZERO; 2]; p.len()];
         kept[1][1] = DVec3::new(0.6, 0.0, 0.05);
         let back = |r: usize, v: DVec3| if r == 1 { DVec3::new(0.6, 0.0, 0.0) } else { v };
-        let put = unfold_paths_on_surface(&p, &t, &ids, &fixed, &mut kept, &none, &back);
+        let put = unfold_paths(&p, &t, &ids, &fixed, &mut kept, &none, Some(&back));
         assert_eq!(put, scaled);
         assert_eq!(kept, chords);
     }

@@ -21,7 +21,7 @@
 //! and leaves the skin less ([`limited_depths`]). A last check
 //! ([`fold::unfold_paths`]) scales single vertices' paths where a triangle would still turn;
 //! for the FAPs of [`ON_SURFACE_BLEND`] the scaled paths go back onto the skin where that
-//! leaves the triangles as clear of the fold ([`fold::unfold_paths_on_surface`]).
+//! leaves the triangles as clear of the fold ([`fold::unfold_paths`] with the projection).
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
@@ -411,7 +411,7 @@ fn localise(
 /// The slides whose fold guard blends along the neutral surface (see
 /// [`fold::blend_on_surface`]) rather than off it, towards the FP's depth change by weight,
 /// and puts the paths its last check scales back on the surface
-/// ([`fold::unfold_paths_on_surface`]): the outer and middle brows, whose skin is one open
+/// ([`fold::unfold_paths`] with the projection): the outer and middle brows, whose skin is one open
 /// sheet. The blend takes a step only where it leaves the vertex's triangles no more tilted.
 /// The inner brows (31, 32) keep the off-surface blend: on the skin it moves them onto the
 /// lid's fold, where the 5k bench face then folds four triangles at −400 (the anger expression
@@ -807,17 +807,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 on_surface,
             )
         };
-        let unfold = |paths: &mut Vec<Vec<DVec3>>| match on_surface {
-            Some(project) => fold::unfold_paths_on_surface(
-                &g.face,
-                &g.triangles,
-                &ids,
-                &fixed,
-                paths,
-                skip,
-                project,
-            ),
-            None => fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip),
+        let unfold = |paths: &mut Vec<Vec<DVec3>>| {
+            fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip, on_surface)
         };
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.

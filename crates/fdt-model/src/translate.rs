@@ -136,7 +136,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .collect();
         let skip = ctx.guard_openings(m);
         let unfolded =
-            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, skip)
+            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, skip, None)
                 .changed;
         if unfolded > 0 {
             notes.push(format!(
