@@ -15,13 +15,12 @@
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
 //! skin, steps only where it tilts no triangle further, and leaves the skin only where the
-//! projected blend still turns a triangle. Where the FP's
-//! path has a cliff in depth (the step off the lip line onto the lip's front), a second
-//! fallback follows its depth limited to [`MAX_SLOPE`], kept when it turns no more triangles
-//! and leaves the skin less ([`limited_depths`]). A last check
-//! ([`fold::unfold_paths`]) scales single vertices' paths where a triangle would still turn;
-//! for the FAPs of [`ON_SURFACE_BLEND`] the scaled paths go back onto the skin where that
-//! leaves the triangles as clear of the fold ([`fold::unfold_paths`] with the projection).
+//! projected blend still turns a triangle. Where the FP's path has a cliff in depth (the step
+//! off the lip line onto the lip's front), a second fallback follows its depth limited to
+//! [`MAX_SLOPE`], kept when it turns no more triangles and leaves the skin less
+//! ([`limited_depths`]). A last check ([`fold::unfold_paths`]) scales single vertices' paths
+//! where a triangle would still turn; for the FAPs of [`ON_SURFACE_BLEND`] the scaled paths go
+//! back onto the skin where that leaves the triangles as clear of the fold.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
@@ -410,16 +409,16 @@ fn localise(
 
 /// The slides whose fold guard blends along the neutral surface (see
 /// [`fold::blend_on_surface`]) rather than off it, towards the FP's depth change by weight,
-/// and puts the paths its last check scales back on the surface
-/// ([`fold::unfold_paths`] with the projection): the outer and middle brows, whose skin is one open
-/// sheet. The blend takes a step only where it leaves the vertex's triangles no more tilted.
-/// The inner brows (31, 32) keep the off-surface blend: on the skin it moves them onto the
-/// lid's fold, where the 5k bench face then folds four triangles at −400 (the anger expression
-/// turned two on the shipped models before the step rule). On the lips the nearest surface
-/// point lies on the other lip or the lip's underside, so visemes fold more, and the step rule
-/// there (measured: the Xface streams fold 967 / 161 / 1451 triangle-frames on the reference
-/// head, against 0 / 0 / 187) lets combined lip FAPs fold: they keep the off-surface blend,
-/// which takes every step.
+/// and whose last check puts the paths it scales back on the surface ([`fold::unfold_paths`]
+/// with the projection): the outer and middle brows, whose skin is one open sheet. The blend
+/// takes a step only where it leaves the vertex's triangles no more tilted. The inner brows
+/// (31, 32) keep the off-surface blend: on the skin it moves them onto the lid's fold, where
+/// the 5k bench face then folds four triangles at −400 (the anger expression turned two on the
+/// shipped models before the step rule). On the lips the nearest surface point lies on the
+/// other lip or the lip's underside, so visemes fold more, and a step rule there lets combined
+/// lip FAPs fold (measured with a first form of the rule: the Xface streams folded 967 / 161 /
+/// 1451 triangle-frames on the reference head, against 0 / 0 / 187): they keep the off-surface
+/// blend, which takes every step.
 pub const ON_SURFACE_BLEND: &[u8] = &[33, 34, 35, 36];
 
 /// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a

@@ -79,8 +79,7 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// outer brows (33–36) blend along the skin first (`slide::ON_SURFACE_BLEND`), step only where
 /// that tilts no triangle further (33/34 were 0.16 before that rule, now within the bar) and
 /// leave it only where that still turns a triangle; the inner brows and the lips still blend
-/// off it. The
-/// inner brows' regions reach down the side of the nose since their fold-free range end
+/// off it. The inner brows' regions reach down the side of the nose since their fold-free range end
 /// (0.3601, was 0.3600). Where the FP's own path steps off the lip line onto the lip's front
 /// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
 /// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63. The outer lip FAPs'
