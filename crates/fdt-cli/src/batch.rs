@@ -6,7 +6,7 @@
 //! [`ModelReport`] and does not stop the others, unless [`RunOptions::fail_fast`] is set: then
 //! models not started yet are [`Status::Skipped`].
 //!
-//! Before building a model, [`build_model`] asks the [cache](crate::cache) whether each output
+//! Before building a model, [`build_model`] asks the [cache] whether each output
 //! is still fresh; if all are, the model is [`Status::Fresh`] and nothing is read but the
 //! recorded inputs. Otherwise the model is loaded, compiled and every output written with its
 //! build key (in the `.fdt` header and the sidecar record).

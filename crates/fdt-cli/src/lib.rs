@@ -5,7 +5,7 @@
 //!
 //! 1. [`load_model`]: read the scene (VRML97, OBJ, glTF; [`fdt_scene::load::load`]) and the
 //!    `semantics.toml` ([`fdt_semantics::load_semantics`]), then resolve one against the other
-//!    ([`fdt_semantics::resolve`]) into a [`FaceModel`]: roles, feature points, face frame, FAPU.
+//!    ([`fdt_semantics::resolve()`]) into a [`FaceModel`]: roles, feature points, face frame, FAPU.
 //! 2. [`compile`]: run the modelers ([`fdt_model`]) over every FAP, giving FaceDefTables.
 //! 3. [`render_output`]: serialise the tables (and the scene, for the scene formats) in one of
 //!    the [`Format`]s; [`write_atomic`] puts the bytes on disk whole or not at all.

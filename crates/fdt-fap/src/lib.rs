@@ -26,7 +26,7 @@
 //! * [`read`] parses text into a stream, reporting every problem as a
 //!   [`fdt_diag::Diagnostic`] with the line, the column, a caret and a hint.
 //!   [`load`] reads a file from disk first (a file that is not UTF-8 is an input error at its
-//!   first bad byte). [`write`] prints a stream back in the same format (`read(write(s)) == s`).
+//!   first bad byte). [`write()`] prints a stream back in the same format (`read(write(s)) == s`).
 //! * A FAP that a frame does not send keeps its last sent value, as decoders do.
 //!   [`Decoder`] carries that state from frame to frame and turns each frame into the
 //!   [`fdt_table::FapValues`] the evaluator takes; [`FapStream::fap_values`] decodes a whole

@@ -474,7 +474,7 @@ fn syntax(e: &serde_json::Error) -> JsonError {
     }
 }
 
-/// Reads a document written by [`write`] (of this schema version).
+/// Reads a document written by [`write()`] (of this schema version).
 pub fn read(text: &str) -> Result<JsonDocument, JsonError> {
     // Check the schema and version first, so a wrong file gets that message rather than a
     // complaint about some missing key.

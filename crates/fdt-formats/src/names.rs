@@ -3,7 +3,7 @@
 //! Input names come from VRML DEFs, OBJ groups or glTF nodes, so they may contain characters
 //! VRML identifiers forbid, repeat, or be missing where the output needs one: every USE needs a
 //! DEF, and every FaceDefMesh needs a DEF on the *Shape* holding its mesh (GPAC accepts only an
-//! SF3DNode in `faceSceneGraphNode`). [`Names::plan`] assigns every name once, in a fixed order
+//! SF3DNode in `faceSceneGraphNode`). `Names::plan` assigns every name once, in a fixed order
 //! (added pivots, then nodes, meshes, Coordinates, materials, textures in arena order), so the
 //! output is the same on every run.
 

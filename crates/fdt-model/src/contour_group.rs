@@ -68,8 +68,9 @@ fn alike(a: &FapImpl, b: &FapImpl) -> bool {
 }
 
 /// The FAPs of `fap`'s contour group (itself included, in FAP order): the slides that move
-/// their FPs alike ([`alike`]) whose FPs lie on a lip contour with `fap`'s FP, and whose FP
-/// the model has. Empty when the FAP belongs to no group of two or more.
+/// their FPs alike (along one axis, same sense and unit) whose FPs lie on a lip contour with
+/// `fap`'s FP, and whose FP the model has. Empty when the FAP belongs to no group of two or
+/// more.
 pub fn members(ctx: &Context, fap: u8, entry: &FapImpl) -> Vec<u8> {
     let Some(own) = entry.fp.filter(|_| entry.kind == MoveKind::Slide) else {
         return Vec::new();

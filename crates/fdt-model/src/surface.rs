@@ -7,7 +7,7 @@
 //! lines, the query every slide makes at every border for every vertex, go to a uniform grid
 //! over the frontal plane (one cell lookup, in f64). Nearest points (a vertex put back on the
 //! skin, its distance from it) go to a tree of nodes bounded by a box, a sphere and a slab along
-//! their mean normal ([`NearTree`]): a query visits about the same number of nodes at any mesh
+//! their mean normal (`NearTree`): a query visits about the same number of nodes at any mesh
 //! density. Every test is exact, in f64; the structures only prune, so the answers are those of
 //! a test of every triangle.
 

@@ -60,7 +60,7 @@
 //!
 //! # The `.fdt` format
 //!
-//! [`write_fdt`] and [`read_fdt`] ([`format`]): a little-endian file with a 96-byte header
+//! [`write_fdt`] and [`read_fdt`] ([`format`](mod@format)): a little-endian file with a 96-byte header
 //! (magic, version, size, a 32-byte input hash for build caches, checksums), a section table
 //! (kind, flags, offset, length, CRC-32 each; unknown optional sections skipped), a string
 //! table, directory sections for tables, meshes and transforms, and 16-byte aligned arrays of
