@@ -179,37 +179,21 @@ fn flips_per_frame(m: &Model, name: &str) -> Vec<usize> {
         .collect()
 }
 
-/// The zero-flip bar of the play issue, where it is met: `joy` and `anger` fold no triangle in
-/// any frame on either head.
+/// The zero-flip bar of the play issue, on the heads where it is met: every stream folds no
+/// triangle in any frame on the reference head and the small head. `fear` gives the six
+/// lower-lip FAPs (5, 10, 11, 52, 57, 58) one value down to -870 with the jaw open to 713, and
+/// the corner FAPs 12, 13, 59, 60 one value down to -400; the decoder adds them. Along each lip
+/// contour the FAPs share the lip as a partition of unity (`fdt_model::contour_group`: 1510 ->
+/// 187 triangle-frames on the reference head), and across the lower lip the inner and outer
+/// FAPs share the band between the contours (`fdt_model::lip_band`: 187 -> 0; before it, each
+/// inner FAP dragged the outer contour along and the six moved the outer lip about 1.8 times
+/// the value, folding the chin below it).
 #[test]
-fn xface_joy_and_anger_play_on_both_heads_without_flips() {
+fn xface_streams_play_on_the_reference_and_small_heads_without_flips() {
     for m in [reference(), small()] {
-        for s in ["joy", "anger"] {
+        for s in STREAMS {
             check_frames(m, s, true);
         }
-    }
-}
-
-/// Known gap of `fear` on the reference head (the bar is 0; the small head now meets it):
-/// triangles turned over, summed over the stream's frames, per head, so that any regression
-/// fails. The stream gives the six lower-lip FAPs (5, 10, 11, 52, 57, 58) one value down to
-/// -870 with the jaw open to 713, and the corner FAPs 12, 13, 59, 60 one value down to -400;
-/// the decoder adds them. No FAP of those frames folds anything alone. Along each lip contour
-/// the FAPs (mid, sides, corners) now share the lip as a partition of unity
-/// (`fdt_model::contour_group`: each is 0 at its neighbours' FPs): 1510 -> 950 (reference
-/// head) and 25 -> 10 (small head) without the corners, 403 -> 187 and 7 -> 0 with them; the
-/// outer lower-lip FAPs reaching down to the chin's bottom (fap_impl.toml) took 950 -> 403 and
-/// 10 -> 7. What is left, on the skin just below the outer lower lip: across the lip the inner
-/// FAPs must drag the outer contour (FAP 5 about 0.77 of its value at 8.2 on the reference
-/// head, or it alone at -1000 folds the 1.1-unit lip band), so the six at one value move the
-/// outer lip about 1.8 times the value, and the open jaw adds to it.
-#[test]
-fn xface_fear_folds_at_most_the_known_triangles() {
-    for (label, m, known) in [
-        ("reference head", reference(), 187),
-        ("small head", small(), 0),
-    ] {
-        assert_folds_at_most(m, label, "fear", known);
     }
 }
 
@@ -225,34 +209,17 @@ fn assert_folds_at_most(m: &Model, label: &str, name: &str, known: usize) {
 }
 
 /// The second shipped model, the MediaPipe face (closed mouth, no teeth, no eyes): every stream
-/// plays without NaN; `joy` folds nothing; the known gaps, summed over the frames, are pinned:
-/// `anger` folds 3 triangle-frames (frames 53 and 78, where the lips press: the stretch FAPs 6,
-/// 7, 53, 54 with both lips' FAPs; any two of those groups fold nothing), `fear` 210 (as on the
-/// reference head, below the lower lip).
+/// plays without NaN; `joy` and `anger` fold nothing (anger folded 3 triangle-frames where the
+/// lips press before the lower lip's band); the known gap is pinned: `fear` folds 99
+/// triangle-frames (210 before the band) at the mouth corners, where the inner and the outer
+/// corner raises (12 with 59, 13 with 60, at -400) each move the corner: the two contours meet
+/// there, so the corners are in no band.
 #[test]
 fn xface_streams_on_the_mediapipe_face_fold_at_most_the_known_triangles() {
     let m = mediapipe();
-    for (s, known) in [("joy", 0), ("anger", 3), ("fear", 210)] {
-        check_frames(m, s, false);
+    for (s, known) in [("joy", 0), ("anger", 0), ("fear", 99)] {
+        check_frames(m, s, known == 0);
         assert_folds_at_most(m, "MediaPipe face", s, known);
-    }
-}
-
-// The whole zero-flip bar, fear included: the small head meets it; the reference head still
-// folds in fear (see `xface_fear_folds_at_most_the_known_triangles`). Run with
-// `cargo test -p fdt-cli --test play -- --ignored` to see the frame and the FAPs.
-#[test]
-fn xface_streams_play_on_the_small_head_without_flips() {
-    for s in STREAMS {
-        check_frames(small(), s, true);
-    }
-}
-
-#[test]
-#[ignore = "known defect: fear's six lower-lip FAPs at one value (-870) move the outer lower lip about 1.8 times the value and fold the skin below it (modelers issue open)"]
-fn xface_streams_play_on_the_reference_head_without_flips() {
-    for s in STREAMS {
-        check_frames(reference(), s, true);
     }
 }
 

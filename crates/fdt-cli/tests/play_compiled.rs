@@ -246,13 +246,26 @@ fn frames_bytes(dir: &Path) -> Vec<(String, Vec<u8>)> {
     v
 }
 
-/// Played from the model and its semantics, the summary says how many of the flips are in
+/// `play` on a model compiled from its semantics says how many of the flips it counts are in
 /// the triangles that close the mouth and the eyes (visible, but no skin): on the MediaPipe
-/// face every flip of the Xface anger stream is. A `.fdt` with its scene knows no feature
-/// points, so its summary gives the total alone.
+/// face, lips pressed past each other (lower_t_midlip and raise_b_midlip at +300, a stream
+/// written here) turn only triangles of the strip that closes the mouth. A `.fdt` with its
+/// scene knows no feature points, so its summary gives the total alone.
 #[test]
 fn the_summary_says_how_many_flips_close_an_opening() {
     let dir = tempfile::tempdir().unwrap();
+    // Three frames: FAPs 4 and 5 at 0, 150 and 300.
+    let mut mask = vec!["0"; 68];
+    mask[3] = "1";
+    mask[4] = "1";
+    let mask = mask.join(" ");
+    let frames: String = [0, 150, 300]
+        .iter()
+        .enumerate()
+        .map(|(i, v)| format!("{mask}\n{i} {v} {v}\n"))
+        .collect();
+    let stream = dir.path().join("press.fap");
+    std::fs::write(&stream, format!("2.1 press 25 3\n{frames}")).unwrap();
     let (obj, toml) = (
         "models/mediapipe-face/mediapipe-face.obj",
         "models/mediapipe-face/semantics.toml",
@@ -261,8 +274,10 @@ fn the_summary_says_how_many_flips_close_an_opening() {
         let o = bin()
             .arg("play")
             .args(args)
-            .args(["--fap", "tests/fap/xface/anger.fap", "-o"])
-            .arg(dir.path().join("anger.glb"))
+            .arg("--fap")
+            .arg(&stream)
+            .arg("-o")
+            .arg(dir.path().join("press.glb"))
             .output()
             .unwrap();
         let err = String::from_utf8_lossy(&o.stderr).into_owned();

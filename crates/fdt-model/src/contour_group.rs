@@ -16,8 +16,9 @@
 //! (`[lip_contours]` of `semantics/mpeg4/fap_impl.toml`, which a model's semantics may change:
 //! [`fdt_semantics::fap_impl::FapImplTable::lip_contours`]) and that move them alike: the same axis, sense and unit. The corner FAPs raise their FPs
 //! and the upper lip FAPs lower theirs, so the corners join the lower lips' groups only.
-//! Across the lip (inner contour to outer) the shares do not apply: each inner FAP alone at
-//! its range end must drag the outer contour along, or the lip band between them folds.
+//! Across the lower lip (inner contour to outer) the inner and outer groups share the band
+//! between the contours in the same way ([`crate::lip_band`]); across the upper lip each inner
+//! FAP alone still drags the outer contour along, or the lip band between them folds.
 
 use crate::context::Context;
 use fdt_semantics::FpId;

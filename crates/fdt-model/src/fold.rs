@@ -20,7 +20,7 @@ use std::collections::BTreeSet;
 /// The largest compression `−D·∇w` a triangle may get at a range end (1 would be the fold).
 /// Below 1 by a margin so that FAPs combined in visemes and expressions, and the depth that
 /// slides add, stay clear of the fold too.
-pub const MAX_COMPRESSION: f64 = 0.35;
+pub const MAX_COMPRESSION: f64 = fdt_semantics::lip_band::MAX_COMPRESSION;
 
 /// A triangle's weight-gradient basis: `∇w = Σ w_i c_i` in the triangle's plane.
 fn gradient_basis(a: DVec3, b: DVec3, c: DVec3) -> Option<[DVec3; 3]> {

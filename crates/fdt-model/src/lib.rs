@@ -12,7 +12,10 @@
 //!   face's openings (the inner lip and eyelid contours, found as chains of mesh edges), and
 //!   grown over mesh edges from the FP; membership is exact, so nothing outside moves.
 //! * **Weights** ([`weights`]) say how much of the FP's displacement each region vertex follows:
-//!   the paper's quadratic, an exponential falloff, the eyebrow rule, radial, constant.
+//!   the paper's quadratic, an exponential falloff, the eyebrow rule, radial, constant. The
+//!   FAPs of one lip contour share it along x ([`contour_group`]), and across the lower lip the
+//!   inner and outer FAPs share the band between the contours ([`lip_band`]), so that a stream's
+//!   lip FAPs at one value move the lip by that value.
 //! * **Fold guard** ([`fold`]): a group moving by weight × D keeps a triangle's orientation
 //!   exactly while `1 + D·∇w > 0`; slide and translate weights are projected until every skin
 //!   triangle's compression at the range ends is below [`fold::MAX_COMPRESSION`], and slide
@@ -46,6 +49,7 @@ pub mod context;
 pub mod contour_group;
 pub mod fold;
 pub mod high_level;
+pub mod lip_band;
 pub mod metrics;
 pub mod object_transform;
 pub mod opening;

@@ -454,7 +454,8 @@ fn build_bounded(
     }
 
     let field = WeightField::new(ctx, entry, &poly, fp_face, seam.as_ref())
-        .with_share(crate::contour_group::share(ctx, fap, entry));
+        .with_share(crate::contour_group::share(ctx, fap, entry))
+        .with_band(crate::lip_band::band(ctx, fap, home));
     let mut vertices = Vec::with_capacity(reached.len());
     for (m, v) in reached {
         let Some(g) = ctx.mesh(m) else { continue };

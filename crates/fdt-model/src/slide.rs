@@ -625,9 +625,15 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         .mesh(fm)
         .ok_or_else(|| NotImplemented::new("the FP's mesh is missing"))?;
     let start = fg.face[fv as usize];
-    let path = fp_path(fg, start, dir, unit, entry.range, scale);
+    // A lip band's FAP is built beyond its fitted range, out to the default one. The fold
+    // guards below run over all its borders: beyond the range the FAP alone still folds the
+    // band, but their blend towards the FP's depth keeps the band's depth coherent for the
+    // FAPs sent with it (the surface paths left unguarded there folded 496 triangle-frames of
+    // the Xface fear stream on the reference head, against none).
+    let extent = entry.table_range();
+    let path = fp_path(fg, start, dir, unit, extent, scale);
     let crossings = path.breaks.len().saturating_sub(3);
-    let mut borders = choose_borders(&path, entry.range, entry.tolerance, unit, floor);
+    let mut borders = choose_borders(&path, extent, entry.tolerance, unit, floor);
     let merged = borders.len();
 
     let mut by_mesh: BTreeMap<MeshId, Vec<RegionVertex>> = BTreeMap::new();
@@ -874,6 +880,12 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     }
     prov.sort();
     let mut notes = reg.notes.clone();
+    if let Some(e) = entry.extent {
+        notes.push(format!(
+            "its range is fitted to the lip band's height on this model, [{}, {}] (alone it compresses the band by at most {}); its table follows the skin on to [{}, {}], where the other contour's FAPs, sent with it, keep the band whole",
+            entry.range[0], entry.range[1], fold::MAX_COMPRESSION, e[0], e[1]
+        ));
+    }
     if unfolded > 0 {
         notes.push(format!(
             "{unfolded} vertices follow the FP's depth by their weight rather than the surface, where the surface's depth would fold a triangle"

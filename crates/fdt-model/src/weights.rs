@@ -16,6 +16,7 @@
 
 use crate::context::Context;
 use crate::contour_group::Share;
+use crate::lip_band::{Band, Role};
 use crate::region::Chain;
 use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::{Attenuation, FapImpl, Side, WeightFn};
@@ -105,6 +106,7 @@ pub struct WeightField<'p> {
     seam: Option<(f64, f64, Side)>,
     brow: Option<([f64; 3], f64)>,
     share: Option<Share>,
+    band: Option<Band>,
 }
 
 impl<'p> WeightField<'p> {
@@ -151,6 +153,7 @@ impl<'p> WeightField<'p> {
                 }),
             brow,
             share: None,
+            band: None,
         }
     }
 
@@ -159,6 +162,31 @@ impl<'p> WeightField<'p> {
     pub fn with_share(mut self, share: Option<Share>) -> WeightField<'p> {
         self.share = share;
         self
+    }
+
+    /// The field with the FAP's lip band ([`crate::lip_band`]): across the band the y term is
+    /// `1 − s` for an inner FAP and `s` for an outer one, so the two groups sum to 1 there.
+    pub fn with_band(mut self, band: Option<Band>) -> WeightField<'p> {
+        self.band = band;
+        self
+    }
+
+    /// The y term across the FAP's lip band at `p`, where the band decides it: between the
+    /// contours, an inner FAP's on the outer contour's far side (0) and an outer FAP's on the
+    /// inner contour's far side (0) or beyond its own contour (its falloff from the contour).
+    fn band_term(&self, p: DVec2, a: Attenuation) -> Option<f64> {
+        let band = self.band.as_ref()?;
+        let at = band.across(p)?;
+        match band.role {
+            Role::Inner if at.s <= 0.0 => None,
+            Role::Inner => Some((1.0 - at.s).max(0.0)),
+            Role::Outer if at.s <= 0.0 => Some(0.0),
+            Role::Outer if at.s < 1.0 => Some(at.s),
+            Role::Outer => {
+                let (t, s) = self.t_along(p, 1, at.outer_y);
+                Some(self.falloff(t, if s > 0.0 { a.up } else { a.down }))
+            }
+        }
     }
 
     fn falloff(&self, t: f64, a: f64) -> f64 {
@@ -213,7 +241,9 @@ impl<'p> WeightField<'p> {
             }
         };
 
-        let wy = if let Some((c, half)) = self.brow {
+        let wy = if let Some(term) = self.band_term(p, a) {
+            term
+        } else if let Some((c, half)) = self.brow {
             let yc = c[0] + c[1] * p.x + c[2] * p.x * p.x;
             let (top, bottom) = (yc + half, yc - half);
             if p.y <= top && p.y >= bottom {

@@ -126,7 +126,8 @@ fn small_head_folds_nothing() {
 /// lower-lip FAPs (5, 10, 11, 52, 57, 58) at one value. The decoder adds them; since the
 /// mid-lip FAPs fall off with the paper's t² (fap_impl.toml) the FAPs of a contour share the
 /// lip instead of each moving most of it, and the frame folds nothing (it folded 2 triangles
-/// on the reference head and 1 on the small head with t^0.7).
+/// on the reference head and 1 on the small head with t^0.7). Across the lower lip the inner
+/// and outer FAPs share the band between the contours the same way (`fdt_model::lip_band`).
 #[test]
 fn xface_joy_frame_24_folds_nothing() {
     let vals: &[(u8, f64)] = &[
@@ -186,8 +187,18 @@ fn xface_joy_frame_24_folds_nothing() {
             n <= known,
             "{model}: joy frame 24 folds {n} (known {known})"
         );
-        // Each FAP alone folds nothing: what folds is the sum.
+        // Each FAP alone within its range folds nothing. The lower lip's inner FAPs at -367
+        // are beyond the ranges fitted to its band (fdt_semantics::lip_band): alone they
+        // would fold the band; the frame sends them with the outer FAPs, which keep it whole.
         for (f, a) in vals {
+            let r = m
+                .fap_table
+                .get(*f)
+                .map_or([i32::MIN, i32::MAX], |e| e.range);
+            if *a < f64::from(r[0]) || *a > f64::from(r[1]) {
+                assert!(m.fap_table.band_of(*f).is_some(), "{model}: FAP {f} at {a}");
+                continue;
+            }
             let after = metrics::deform(&ctx, &ev, &single(*f, *a));
             assert!(
                 metrics::normal_flips(&ctx, &before, &after, &metrics::skin_openings(&ctx))

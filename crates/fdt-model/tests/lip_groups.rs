@@ -23,6 +23,17 @@ fn models() -> Vec<(&'static str, FaceModel)> {
     ]
 }
 
+/// The low-level tables of `m` (no visemes or expressions).
+fn compile_low_level(m: &FaceModel) -> fdt_model::Compiled {
+    compile(
+        m,
+        &CompileOptions {
+            high_level: false,
+            ..CompileOptions::default()
+        },
+    )
+}
+
 /// The groups along each contour: the inner and outer lower lip with their corners, the upper
 /// lips without them (the corner FAPs raise, the upper lip FAPs lower: opposite senses).
 const GROUPS: [&[u8]; 4] = [
@@ -90,13 +101,7 @@ fn no_member_moves_another_members_fp() {
 #[test]
 fn a_group_at_one_value_moves_each_fp_by_the_value() {
     for (name, m) in models() {
-        let c = compile(
-            &m,
-            &CompileOptions {
-                high_level: false,
-                ..CompileOptions::default()
-            },
-        );
+        let c = compile_low_level(&m);
         let ctx = Context::new(&m);
         let ev = Evaluator::new(&c.tables);
         for group in GROUPS {
@@ -179,4 +184,96 @@ fn a_model_redraws_or_removes_a_lip_contour() {
     };
     assert_eq!(weight_at(&before, 52, "8.7"), 0.0);
     assert!(weight_at(&m, 52, "8.7") > 0.0);
+    // Without its outer contour the lower lip has no band: the inner FAPs keep their default
+    // ranges (fitted to the band before) and drag the outer contour again.
+    assert!(m.fap_table.band_of(5).is_none());
+    assert_eq!(m.fap_table.get(5).unwrap().range, [-1000, 300]);
+    assert!(before.fap_table.get(5).unwrap().range[0] > -1000);
+    assert!(weight_at(&m, 5, "8.2") > 0.0);
+    assert_eq!(weight_at(&before, 5, "8.2"), 0.0);
+}
+
+/// Across the lower lip the inner and outer FAPs share the band between the two contours
+/// (`fdt_model::lip_band`): on every vertex of the band (between the side FPs 2.9 and 2.8,
+/// clear of the corners) the six lower-lip FAPs' weights sum to about 1, and the six at one value
+/// move each of their FPs by that value (1 %), within and beyond the inner FAPs' fitted ranges
+/// (-870 is the Xface fear stream's), on the three models. Before the band, the inner FAPs
+/// dragged the outer contour (FAP 5 moved 8.2 by about 0.77 of its value on the reference
+/// head) and the six moved the outer lip about 1.8 times the value.
+#[test]
+fn the_lower_lips_six_faps_at_one_value_move_the_band_as_one_piece() {
+    const SIX: [u8; 6] = [5, 10, 11, 52, 57, 58];
+    for (name, m) in models() {
+        let c = compile_low_level(&m);
+        let ctx = Context::new(&m);
+        let ev = Evaluator::new(&c.tables);
+        let e5 = m.fap_table.get(5).unwrap();
+        assert!(
+            e5.range[0] > -1000 && e5.extent == Some([-1000, 300]),
+            "{name}: {e5:?}"
+        );
+        let meshes = region::object_meshes(&ctx, e5).unwrap();
+        let (mesh, _) = ctx.fp_vertex(e5.fp.unwrap(), &meshes).unwrap();
+        let band = fdt_model::lip_band::band(&ctx, 5, mesh).expect("a band");
+        let g = ctx.mesh(mesh).unwrap();
+        let x_of = |n: u8| {
+            ctx.fp_face(m.fap_table.get(n).unwrap().fp.unwrap())
+                .unwrap()
+                .x
+        };
+        let (lo, hi) = (x_of(10).min(x_of(11)), x_of(10).max(x_of(11)));
+        let regions: Vec<_> = SIX
+            .iter()
+            .map(|&n| region::build(&ctx, n, m.fap_table.get(n).unwrap()).unwrap())
+            .collect();
+        let mut inside = 0;
+        for (i, q) in g.face.iter().enumerate() {
+            let p = q.truncate();
+            if !(p.x > lo && p.x < hi && band.across(p).is_some_and(|a| a.s > 0.0 && a.s < 1.0)) {
+                continue;
+            }
+            inside += 1;
+            let sum: f64 = regions
+                .iter()
+                .filter_map(|r| {
+                    r.vertices
+                        .iter()
+                        .find(|v| v.mesh == mesh && v.vertex == i as u32)
+                })
+                .map(|v| v.weight)
+                .sum();
+            // Each FAP's fold guard moves its own weights where it must (`region::build`'s
+            // notes), which the partition does not survive exactly: beside the side FPs the
+            // inner side FAPs' guard raised their weights, to sums of 1.22 on the reference head
+            // and 1.30 on the MediaPipe face (the outer lip under the six moved by 1.77 before).
+            assert!(
+                (0.95..=1.35).contains(&sum),
+                "{name}: band vertex {i}: weights sum to {sum}"
+            );
+        }
+        // The small head's band has no vertex between its contours.
+        assert!(
+            inside > 0 || name == "small-head",
+            "{name}: no vertex inside the band"
+        );
+        for f in [-870.0, -100.0, 100.0] {
+            let mut v = FapValues::new();
+            for n in SIX {
+                v.set(n, f);
+            }
+            let after = metrics::deform(&ctx, &ev, &v);
+            for n in SIX {
+                let e = m.fap_table.get(n).unwrap();
+                let (mesh, vx) = ctx.fp_vertex(e.fp.unwrap(), &meshes).unwrap();
+                let d = after[mesh.0 as usize][vx as usize]
+                    - ctx.mesh(mesh).unwrap().world[vx as usize];
+                let want = f * ctx.unit(e);
+                let got = d.dot(ctx.direction_world(e));
+                assert!(
+                    (got - want).abs() <= 0.01 * want.abs(),
+                    "{name}: the six at {f}: FP of FAP {n} moves {got}, the value {want}"
+                );
+            }
+        }
+    }
 }

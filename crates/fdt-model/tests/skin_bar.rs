@@ -93,16 +93,18 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// moves the upper outer side FAPs 55/56 a hair off the skin (0.88 -> 0.8818), and the outer
 /// lower lip FAPs reach down to the chin's bottom 2.1 (fap_impl.toml), whose underside faces
 /// down and follows the FP's depth: 52 0.26 -> 0.383 (fear folded 950 triangle-frames on the
-/// reference head before that, 403 after).
+/// reference head before that, 403 after). Across the lower lip the inner and outer FAPs now
+/// share the band between the contours (`fdt_model::lip_band`), with the inner FAPs' ranges
+/// fitted to it: 5 0.58 -> 0.282, 10/11 0.59 -> 0.292, 52 0.383 -> 0.135, 57/58 0.70 -> 0.182.
 const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (4, 0.81),
-    (5, 0.58),
+    (5, 0.29),
     (6, 0.93),
     (7, 0.93),
     (8, 1.0),
     (9, 1.0),
-    (10, 0.59),
-    (11, 0.59),
+    (10, 0.30),
+    (11, 0.30),
     (12, 1.0),
     (13, 1.0),
     (31, 0.361),
@@ -110,13 +112,13 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (35, 0.22),
     (36, 0.22),
     (51, 0.56),
-    (52, 0.39),
+    (52, 0.14),
     (53, 0.99),
     (54, 0.99),
     (55, 0.885),
     (56, 0.885),
-    (57, 0.70),
-    (58, 0.70),
+    (57, 0.19),
+    (58, 0.19),
     (59, 1.0),
     (60, 1.0),
 ];
@@ -381,9 +383,16 @@ fn provenance_says_why_a_vertex_moves() {
         c.provenance.why(5, 1, target, 14),
         Some(fdt_model::Why::FeaturePoint { fp }) if fp.to_string() == "2.3"
     ));
-    match c.provenance.why(5, 1, target, 17) {
+    // Vertex 15 lies in the lower lip's band, between the inner contour and the outer (FP 8.2,
+    // vertex 17), which FAP 5 leaves to raise_b_midlip_o (fdt_model::lip_band).
+    match c.provenance.why(5, 1, target, 15) {
         Some(fdt_model::Why::Weighted { weight }) => assert!(*weight > 0.0 && *weight < 1.0),
-        other => panic!("vertex 17 under FAP 5: {other:?}"),
+        other => panic!("vertex 15 under FAP 5: {other:?}"),
     }
+    assert_eq!(c.provenance.why(5, 1, target, 17), None);
+    assert!(matches!(
+        c.provenance.why(52, 1, target, 17),
+        Some(fdt_model::Why::FeaturePoint { fp }) if fp.to_string() == "8.2"
+    ));
     assert_eq!(c.provenance.why(5, 1, target, 13), None);
 }

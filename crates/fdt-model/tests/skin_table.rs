@@ -68,16 +68,18 @@ fn vertices_that_never_move_are_left_out() {
 
 #[test]
 fn overrides_reshape_a_region() {
+    // FAP 4 (the upper inner lip), whose region reaches up to the nose; the override stops it at
+    // the outer lip 8.1.
     let (mut model, _) = common::mouth(true, 0.05, |_, _| 0.0);
     let ctx = Context::new(&model);
-    let e = model.fap_table.get(5).unwrap();
-    let before = fdt_model::region::build(&ctx, 5, e).unwrap().vertices.len();
+    let e = model.fap_table.get(4).unwrap();
+    let before = fdt_model::region::build(&ctx, 4, e).unwrap().vertices.len();
     drop(ctx);
     let v: toml::Value =
-        toml::from_str("region = { bounds = [\"2.2\", \"2.4\", \"2.10\", \"2.5\"] }").unwrap();
-    fdt_semantics::fap_impl::apply_override(&mut model.fap_table, 5, &v).unwrap();
+        toml::from_str("region = { bounds = [\"2.5\", \"8.1\", \"2.4\", \"2.3\"] }").unwrap();
+    fdt_semantics::fap_impl::apply_override(&mut model.fap_table, 4, &v).unwrap();
     let ctx = Context::new(&model);
-    let after = fdt_model::region::build(&ctx, 5, model.fap_table.get(5).unwrap()).unwrap();
+    let after = fdt_model::region::build(&ctx, 4, model.fap_table.get(4).unwrap()).unwrap();
     assert!(
         after.vertices.len() < before,
         "{} vs {before}",

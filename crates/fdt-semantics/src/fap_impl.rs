@@ -22,6 +22,7 @@
 //! assert_eq!(e.fp.unwrap().to_string(), "2.3");
 //! ```
 
+use crate::lip_band::LipBand;
 use crate::model::{FapuKind, FpId};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use std::collections::BTreeMap;
@@ -52,6 +53,10 @@ pub struct FapImplTable {
     /// The lip contours by name, each its FPs in order from one mouth corner to the other.
     #[serde(default)]
     pub lip_contours: BTreeMap<String, Vec<FpId>>,
+    /// The lip bands by name: pairs of lip contours whose FAPs share the lip across it
+    /// ([`crate::lip_band`]).
+    #[serde(default)]
+    pub lip_bands: BTreeMap<String, LipBand>,
 }
 
 /// How a FAP moves the model.
@@ -399,8 +404,15 @@ pub struct FapImpl {
     /// The weight function.
     #[serde(default)]
     pub weight: WeightFn,
-    /// The amplitude range (FAP units) the table is built for.
+    /// The amplitude range (FAP units) the table is built for: the FAP alone meets the bar
+    /// (FP accuracy, locality, no fold) over it.
     pub range: [i32; 2],
+    /// Where the table's intervals reach beyond `range`: a lip band's FAP has its range fitted
+    /// to the band's height on the model ([`crate::lip_band::fit_ranges`]) and its table still
+    /// follows the skin out to the default range, for the FAPs streams send with it. Computed,
+    /// never read from a table file.
+    #[serde(skip)]
+    pub extent: Option<[i32; 2]>,
     /// Tolerance of the piecewise-linear table, as a fraction of the FP displacement.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
@@ -424,6 +436,11 @@ fn default_tolerance() -> f64 {
 }
 
 impl FapImpl {
+    /// The amplitudes the table's intervals cover: [`FapImpl::extent`] where set, else the range.
+    pub fn table_range(&self) -> [i32; 2] {
+        self.extent.unwrap_or(self.range)
+    }
+
     /// The unit direction of the positive FAP in face coordinates.
     pub fn direction(&self) -> [f64; 3] {
         let mut v = self.axis.unit();
@@ -502,6 +519,8 @@ struct TableFile {
     faps: BTreeMap<String, FapImpl>,
     #[serde(default)]
     lip_contours: BTreeMap<String, Vec<FpId>>,
+    #[serde(default)]
+    lip_bands: BTreeMap<String, LipBand>,
 }
 
 /// Checks one lip contour: at least two FPs (the corners), none twice.
@@ -537,9 +556,19 @@ impl FapImplTable {
         for (name, fps) in &file.lip_contours {
             validate_contour(name, fps)?;
         }
+        for (name, b) in &file.lip_bands {
+            for c in [&b.inner, &b.outer] {
+                if !file.lip_contours.contains_key(c) {
+                    return Err(format!(
+                        "lip band `{name}` names the lip contour `{c}`, which [lip_contours] does not define"
+                    ));
+                }
+            }
+        }
         Ok(FapImplTable {
             faps,
             lip_contours: file.lip_contours,
+            lip_bands: file.lip_bands,
         })
     }
 

@@ -39,7 +39,9 @@
 //!    and returns a [`SemanticsFile`] whose every value keeps its source span.
 //! 2. [`resolve()`] checks it against a [`fdt_scene::Scene`] (objects exist, vertices are in range),
 //!    computes the feature points' world positions, the face frame, the FAPU with plausibility
-//!    warnings, and the FAP implementation table with the file's `[faps.N]` overrides.
+//!    warnings, and the FAP implementation table with the file's `[faps.N]` overrides; the ranges
+//!    of the lower lip band's FAPs are fitted to the band's height on the model
+//!    ([`lip_band::fit_ranges`]).
 //! 3. [`summary()`] condenses the model for `fdt-build check`: objects, feature points, frame,
 //!    FAPU, and which FAPs the model can support and why not.
 //!
@@ -77,6 +79,7 @@ pub mod error;
 pub mod fap_impl;
 pub mod fapu;
 pub mod frame;
+pub mod lip_band;
 pub mod model;
 pub mod parse;
 pub mod placement;

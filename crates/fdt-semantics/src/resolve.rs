@@ -18,7 +18,7 @@ use crate::suggest::nearest;
 use fdt_diag::{Diagnostic, Diagnostics, SourceMap};
 use fdt_scene::{MeshId, NodeId, Scene};
 use glam::DVec3;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Resolves `sem` against `scene` into a [`FaceModel`].
 ///
@@ -73,10 +73,19 @@ pub fn resolve(
     let fapu = face_frame.map(|f| r.fapu(&positions, left, right, &f));
     let fap_table = r.fap_table();
     let Resolver { diags, .. } = r;
-    let (Some(face_frame), Some(Some(fapu)), Some(fap_table)) = (face_frame, fapu, fap_table)
+    let (Some(face_frame), Some(Some(fapu)), Some(mut fap_table)) = (face_frame, fapu, fap_table)
     else {
         return Err(diags);
     };
+    // A range the model's semantics gives is the author's; the others of a lip band are fitted
+    // to the band's height on this model.
+    let given: BTreeSet<u8> = sem
+        .faps
+        .iter()
+        .filter(|o| o.value.get("range").is_some())
+        .map(|o| o.fap)
+        .collect();
+    crate::lip_band::fit_ranges(&mut fap_table, &positions, &face_frame, &fapu, &given);
     if diags.has_errors() {
         return Err(diags);
     }
