@@ -490,6 +490,9 @@ pub const MIN_PATH_ORIENTATION: f64 = 0.1;
 /// each goes back onto it where that leaves every triangle the scaled rows touch at least
 /// [`MIN_PATH_ORIENTATION`] of its orientation (or no less than the chords left it) and turns no
 /// more triangles over.
+///
+/// Where the bounds conflict the rounds stop after `stall` rounds without progress
+/// ([`projection::STALL_ROUNDS`] for most callers), at the best factors found.
 #[allow(clippy::too_many_arguments)]
 pub fn unfold_paths(
     positions: &[DVec3],
@@ -499,6 +502,7 @@ pub fn unfold_paths(
     paths: &mut [Vec<DVec3>],
     skip: &BTreeSet<u32>,
     project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
+    stall: usize,
 ) -> Unfolded {
     // Nothing turned is the common case: counted from the rows, without the problem's copy
     // of every path (the same count as the problem's own).
@@ -518,7 +522,7 @@ pub fn unfold_paths(
         row_offset(&row, paths, v, k).map(|d| (d, !fixed.get(row[v]).copied().unwrap_or(true)))
     });
     let mut scale = vec![1.0; problem.vertex.len()];
-    let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION);
+    let after = problem.limit(&mut scale, MIN_PATH_ORIENTATION, stall);
     if after >= before {
         return unchanged;
     }
@@ -771,8 +775,8 @@ impl ScaleProblem {
     }
 
     /// [`limit_scales`] on the local factors; returns how many triangles stay turned over.
-    fn limit(&self, scale: &mut [f64], min_orientation: f64) -> usize {
-        self.project(scale, min_orientation, true);
+    fn limit(&self, scale: &mut [f64], min_orientation: f64, stall: usize) -> usize {
+        self.project(scale, min_orientation, true, stall);
         self.turned_over(scale)
     }
 
@@ -783,7 +787,13 @@ impl ScaleProblem {
     /// from what an earlier visit of the triangle found ([`Certificates`]): a sample left out
     /// is one whose computed orientation keeps its bound, which pushes nothing, so the rounds
     /// are the same, bit for bit, as when every sample is computed.
-    fn project(&self, scale: &mut [f64], min_orientation: f64, certify: bool) -> usize {
+    fn project(
+        &self,
+        scale: &mut [f64],
+        min_orientation: f64,
+        certify: bool,
+        stall: usize,
+    ) -> usize {
         let target = min_orientation + 0.02 * (1.0 - min_orientation);
         let ns = self.samples;
         let mut certs = Certificates::new(self, min_orientation);
@@ -792,7 +802,7 @@ impl ScaleProblem {
             &self.tris,
             scale,
             (0.0, MAX_SCALE),
-            Some(projection::STALL_ROUNDS),
+            Some(stall),
             |i, b, pushes| {
                 let t = &self.tris[i];
                 let (n0, nn) = self.normal[i];
@@ -1040,7 +1050,7 @@ pub fn limit_scales(
         Some((offsets[k].get(v).copied().unwrap_or(DVec3::ZERO), free[v]))
     });
     let mut local: Vec<f64> = problem.vertex.iter().map(|&v| scale[v]).collect();
-    let left = problem.limit(&mut local, min_orientation);
+    let left = problem.limit(&mut local, min_orientation, projection::STALL_ROUNDS);
     for (l, &v) in problem.vertex.iter().enumerate() {
         scale[v] = local[l];
     }
@@ -1322,18 +1332,45 @@ mod tests {
         chords[1][1] = DVec3::new(0.6, 0.0, 0.05);
         let mut on_plane = chords.clone();
         let none = BTreeSet::new();
-        let scaled = unfold_paths(&p, &t, &ids, &fixed, &mut chords, &none, None);
+        let scaled = unfold_paths(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut chords,
+            &none,
+            None,
+            projection::STALL_ROUNDS,
+        );
         assert_eq!((scaled.changed, scaled.turned), (1, 0));
         assert!(chords[1][1].z > 0.0, "the chord leaves the plane");
         let flat = |_: usize, v: DVec3| v.with_z(0.0);
-        let put = unfold_paths(&p, &t, &ids, &fixed, &mut on_plane, &none, Some(&flat));
+        let put = unfold_paths(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut on_plane,
+            &none,
+            Some(&flat),
+            projection::STALL_ROUNDS,
+        );
         assert_eq!(put, scaled);
         assert_eq!(on_plane[1][1], chords[1][1].with_z(0.0));
         // A "surface" whose nearest point undoes the scaling would fold again: the chords stay.
         let mut kept = vec![vec![DVec3::ZERO; 2]; p.len()];
         kept[1][1] = DVec3::new(0.6, 0.0, 0.05);
         let back = |r: usize, v: DVec3| if r == 1 { DVec3::new(0.6, 0.0, 0.0) } else { v };
-        let put = unfold_paths(&p, &t, &ids, &fixed, &mut kept, &none, Some(&back));
+        let put = unfold_paths(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut kept,
+            &none,
+            Some(&back),
+            projection::STALL_ROUNDS,
+        );
         assert_eq!(put, scaled);
         assert_eq!(kept, chords);
     }
@@ -1441,8 +1478,18 @@ mod tests {
         let start = vec![1.0; problem.vertex.len()];
         assert!(problem.turned_over(&start) > 0, "the sum folds");
         let (mut every, mut certified) = (start.clone(), start);
-        let all = problem.project(&mut every, MIN_PATH_ORIENTATION, false);
-        let some = problem.project(&mut certified, MIN_PATH_ORIENTATION, true);
+        let all = problem.project(
+            &mut every,
+            MIN_PATH_ORIENTATION,
+            false,
+            projection::STALL_ROUNDS,
+        );
+        let some = problem.project(
+            &mut certified,
+            MIN_PATH_ORIENTATION,
+            true,
+            projection::STALL_ROUNDS,
+        );
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&every), bits(&certified));
         assert!(

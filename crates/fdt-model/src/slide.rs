@@ -600,6 +600,13 @@ fn same_bits(a: &[Vec<DVec3>], b: &[Vec<DVec3>]) -> bool {
             .all(|(p, q)| p.len() == q.len() && p.iter().zip(q).all(|(x, y)| bits(x) == bits(y)))
 }
 
+/// The path guard's stall limit for a lip band's FAP (rounds without progress): beyond its
+/// fitted range the FAP alone folds the band by design, so the guard cannot settle there, and
+/// with [`crate::projection::STALL_ROUNDS`] it made FAPs 5, 10 and 11 cost 5–6× more on the 30k
+/// face (5: 0.21 → 1.02 s, 10: 0.33 → 2.10 s; 0.23 and 0.40 s with this limit). The Xface
+/// streams fold the same with either limit (none on the reference head).
+pub const BAND_STALL_ROUNDS: usize = 50;
+
 /// Builds a sliding FAP.
 pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotImplemented> {
     if entry.axis == Axis::Z {
@@ -631,6 +638,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     // FAPs sent with it (the surface paths left unguarded there folded 496 triangle-frames of
     // the Xface fear stream on the reference head, against none).
     let extent = entry.table_range();
+    let stall = if entry.extent.is_some() {
+        BAND_STALL_ROUNDS
+    } else {
+        crate::projection::STALL_ROUNDS
+    };
     let path = fp_path(fg, start, dir, unit, extent, scale);
     let crossings = path.breaks.len().saturating_sub(3);
     let mut borders = choose_borders(&path, extent, entry.tolerance, unit, floor);
@@ -813,7 +825,16 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             )
         };
         let unfold = |paths: &mut Vec<Vec<DVec3>>| {
-            fold::unfold_paths(&g.face, &g.triangles, &ids, &fixed, paths, skip, on_surface)
+            fold::unfold_paths(
+                &g.face,
+                &g.triangles,
+                &ids,
+                &fixed,
+                paths,
+                skip,
+                on_surface,
+                stall,
+            )
         };
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.

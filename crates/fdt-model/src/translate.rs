@@ -135,9 +135,17 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             .map(|(v, _, _)| (m, *v) == reg.fp_vertex)
             .collect();
         let skip = ctx.guard_openings(m);
-        let unfolded =
-            crate::fold::unfold_paths(&g.world, &g.triangles, &ids, &fixed, &mut paths, skip, None)
-                .changed;
+        let unfolded = crate::fold::unfold_paths(
+            &g.world,
+            &g.triangles,
+            &ids,
+            &fixed,
+            &mut paths,
+            skip,
+            None,
+            crate::projection::STALL_ROUNDS,
+        )
+        .changed;
         if unfolded > 0 {
             notes.push(format!(
                 "{unfolded} vertices of `{}` move less (or more) than their weight says, where the paths would fold a triangle",
