@@ -210,10 +210,16 @@ fn turns(
                     .copied()
                     .unwrap_or(DVec3::ZERO)
         });
-        let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
-        let len = l0 * n1.length();
-        turned(if len == 0.0 { 1.0 } else { n0.dot(n1) / len })
+        turned(cosine_to(n0, l0, p1))
     })
+}
+
+/// The cosine between a triangle's neutral normal `n0` (of length `l0`) and its normal with
+/// corners `p1`; 1 where either is degenerate.
+fn cosine_to(n0: DVec3, l0: f64, p1: [DVec3; 3]) -> f64 {
+    let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
+    let len = l0 * n1.length();
+    if len == 0.0 { 1.0 } else { n0.dot(n1) / len }
 }
 
 /// Row `r`'s fallback on the surface: `safe[r]` projected by `project` (made on first use and
@@ -296,11 +302,9 @@ fn row_tilt(
     for t in of_row.iter().map(|&i| &tris[i as usize]) {
         let p0 = t.map(|v| positions[v]);
         let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+        let l0 = n0.length();
         for k in 0..borders {
-            let p1 = t.map(|v| positions[v] + offset(v, k));
-            let n1 = (p1[1] - p1[0]).cross(p1[2] - p1[0]);
-            let len = n0.length() * n1.length();
-            let c = if len == 0.0 { 1.0 } else { n0.dot(n1) / len };
+            let c = cosine_to(n0, l0, t.map(|v| positions[v] + offset(v, k)));
             tilt.least = tilt.least.min(c);
             tilt.shortfall += (MIN_NORMAL_COSINE - c).max(0.0);
         }

@@ -13,6 +13,8 @@
 //! The table also names the lip contours ([`FapImplTable::lip_contours`]): the slide FAPs whose
 //! FPs lie on one contour and move them alike share it (the modelers' contour groups). A model
 //! replaces or removes a contour with its own `[lip_contours]` entry ([`apply_lip_contour`]).
+//! Its lip bands ([`FapImplTable::lip_bands`]) pair an inner and an outer contour whose FAPs
+//! share the lip across it; their ranges are fitted to each model ([`crate::lip_band`]).
 //!
 //! ```
 //! use fdt_semantics::fap_impl::{FapImplTable, MoveKind};

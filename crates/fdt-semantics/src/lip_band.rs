@@ -156,17 +156,15 @@ pub fn fitted_range(entry: &FapImpl, height: f64, towards: f64, unit: f64) -> [i
 
 /// Narrows the range of every band member of `table` to what its band's height on this model
 /// allows ([`fitted_range`]), keeping the old range as the table's [`FapImpl::extent`]. FAPs
-/// in `keep` (a model's semantics gave their range) are left alone. Returns the FAPs narrowed
-/// with their band's height at the FP (model units).
+/// in `keep` (a model's semantics gave their range) are left alone.
 pub fn fit_ranges(
     table: &mut FapImplTable,
     positions: &BTreeMap<FpId, DVec3>,
     frame: &FaceFrame,
     fapu: &Fapu,
     keep: &BTreeSet<u8>,
-) -> Vec<(u8, f64)> {
+) {
     let at = |f: FpId| positions.get(&f).map(|p| frame.to_face(*p).truncate());
-    let mut fitted = Vec::new();
     let members: Vec<(u8, Membership)> = table
         .faps
         .keys()
@@ -180,21 +178,19 @@ pub fn fit_ranges(
         let Some(fp) = entry.fp.and_then(at) else {
             continue;
         };
-        let Some((h, towards)) = height_and_towards(&m, fp, &at) else {
+        let Some((height, towards)) = height_and_towards(&m, fp, &at) else {
             continue;
         };
         let unit = fapu.get(entry.fapu);
         if !(unit.is_finite() && unit > 0.0) {
             continue;
         }
-        let range = fitted_range(entry, h, towards, unit);
+        let range = fitted_range(entry, height, towards, unit);
         if range != entry.range {
             entry.extent = Some(entry.range);
             entry.range = range;
-            fitted.push((n, h));
         }
     }
-    fitted
 }
 
 #[cfg(test)]
