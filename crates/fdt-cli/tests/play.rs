@@ -1,5 +1,5 @@
 //! `fdt-build play` on the real XFACE streams (tests/fap/xface), both shipped models and the
-//! small test head: no NaN, no triangle flip in any frame (where met; the known gaps pinned),
+//! small test head: no NaN and no triangle flip in any frame,
 //! a glTF the Khronos validator accepts, and morph weights that, evaluated from the glTF alone,
 //! give the evaluator's positions.
 
@@ -106,10 +106,9 @@ fn culprits(
         .collect()
 }
 
-/// Every frame: finite positions and no triangle of any mesh turned over.
-/// Plays a stream frame by frame: every position finite, the stream moves something and, when
-/// `no_flips`, no triangle turns over in any frame.
-fn check_frames(m: &Model, name: &str, no_flips: bool) {
+/// Plays a stream frame by frame: every position finite, the stream moves something, and no
+/// triangle of any mesh turns over in any frame (a failure names the FAPs that turn it alone).
+fn check_frames(m: &Model, name: &str) {
     let ev = Evaluator::new(&m.tables);
     assert!(ev.rejected().is_empty(), "{:?}", ev.rejected());
     let (_, frames) = stream(name);
@@ -128,7 +127,7 @@ fn check_frames(m: &Model, name: &str, no_flips: bool) {
                 "{name} frame {f}: NaN in {label}"
             );
             let flips = fdt_render::pose::triangle_flips(&neutral[mi], pos, &tris[mi]);
-            if no_flips && flips > 0 {
+            if flips > 0 {
                 panic!(
                     "{name} frame {f}: {flips} triangles of {label} flipped; FAPs that flip it alone: {:?}",
                     culprits(m, &ev, faps, mi, &neutral[mi], &tris[mi])
@@ -142,84 +141,21 @@ fn check_frames(m: &Model, name: &str, no_flips: bool) {
     assert!(moved > 0.0, "{name}: the stream moved nothing");
 }
 
+/// The zero-flip bar of the play issue: every stream folds no triangle in any frame, on both
+/// shipped models and the small head. `fear` gives the six lower-lip FAPs (5, 10, 11, 52, 57,
+/// 58) one value down to -870 with the jaw open to 713, and the corner FAPs 12, 13, 59, 60 one
+/// value down to -400; the decoder adds them. Along each lip contour the FAPs share the lip as a
+/// partition of unity (`fdt_model::contour_group`: 1510 -> 187 triangle-frames on the
+/// reference head), and across the lower lip the inner and outer FAPs share the band between
+/// the contours (`fdt_model::lip_band`: 187 -> 0 there, 210 -> 99 on the MediaPipe face). The
+/// MediaPipe face's inner lip corners sit in a recess of the frontal view, and their regions
+/// follow them by weight rather than the skin (`fdt_model::slide`): 99 -> 0.
 #[test]
-fn xface_streams_play_on_the_small_head_without_nan() {
-    for s in STREAMS {
-        check_frames(small(), s, false);
-    }
-}
-
-#[test]
-fn xface_streams_play_on_the_reference_head_without_nan() {
-    for s in STREAMS {
-        check_frames(reference(), s, false);
-    }
-}
-
-/// Triangles of every mesh turned over in each frame of stream `name` on `m`.
-fn flips_per_frame(m: &Model, name: &str) -> Vec<usize> {
-    let ev = Evaluator::new(&m.tables);
-    let (_, frames) = stream(name);
-    let neutral = fdt_render::pose::world_positions(&m.scene);
-    let tris: Vec<_> = (0..m.scene.meshes.len())
-        .map(|i| fdt_render::pose::mesh_triangles(&m.scene, MeshId(i as u32)))
-        .collect();
-    frames
-        .iter()
-        .map(|faps| {
-            let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(
-                &m.scene, &ev, faps,
-            ));
-            posed
-                .iter()
-                .enumerate()
-                .map(|(mi, p)| fdt_render::pose::triangle_flips(&neutral[mi], p, &tris[mi]))
-                .sum()
-        })
-        .collect()
-}
-
-/// The zero-flip bar of the play issue, on the heads where it is met: every stream folds no
-/// triangle in any frame on the reference head and the small head. `fear` gives the six
-/// lower-lip FAPs (5, 10, 11, 52, 57, 58) one value down to -870 with the jaw open to 713, and
-/// the corner FAPs 12, 13, 59, 60 one value down to -400; the decoder adds them. Along each lip
-/// contour the FAPs share the lip as a partition of unity (`fdt_model::contour_group`: 1510 ->
-/// 187 triangle-frames on the reference head), and across the lower lip the inner and outer
-/// FAPs share the band between the contours (`fdt_model::lip_band`: 187 -> 0; before it, each
-/// inner FAP dragged the outer contour along and the six moved the outer lip about 1.8 times
-/// the value, folding the chin below it).
-#[test]
-fn xface_streams_play_on_the_reference_and_small_heads_without_flips() {
-    for m in [reference(), small()] {
+fn xface_streams_play_on_both_models_and_the_small_head_without_flips() {
+    for m in [reference(), mediapipe(), small()] {
         for s in STREAMS {
-            check_frames(m, s, true);
+            check_frames(m, s);
         }
-    }
-}
-
-/// Stream `name` on `m` turns over at most `known` triangles, summed over its frames.
-#[track_caller]
-fn assert_folds_at_most(m: &Model, label: &str, name: &str, known: usize) {
-    let per = flips_per_frame(m, name);
-    let total: usize = per.iter().sum();
-    assert!(
-        total <= known,
-        "{label}: {name} folds {total} triangle-frames (known {known}); per frame {per:?}"
-    );
-}
-
-/// The second shipped model, the MediaPipe face (closed mouth, no teeth, no eyes): every stream
-/// plays without NaN; `joy` and `anger` fold nothing (anger folded 3 triangle-frames where the
-/// lips press before the lower lip's band); the known gap is pinned: `fear` folds 99
-/// triangle-frames (210 before the band) at the mouth corners, where the inner and the outer
-/// corner raises (12 with 59, 13 with 60, at -400) each move the corner: the two contours meet
-/// there, so the corners are in no band.
-#[test]
-fn xface_streams_on_the_mediapipe_face_fold_at_most_the_known_triangles() {
-    let m = mediapipe();
-    for (s, known) in [("joy", 0), ("anger", 0), ("fear", 99)] {
-        check_frames(m, s, known == 0);
-        assert_folds_at_most(m, "MediaPipe face", s, known);
     }
 }
 

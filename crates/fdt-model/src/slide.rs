@@ -671,6 +671,17 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             ))
         })
         .collect();
+    // An FP in a recess of the frontal view keeps its depth towards one end of its range, off
+    // the neutral surface (`walk`). Its region then follows it rigidly, each vertex by its
+    // weight (the fold-free fallback below), rather than the skin the FP itself does not
+    // follow: on the MediaPipe face the inner lip corners' regions, localised on the skin
+    // around the corner, needed a vertex beside the corner pushed past the corner by the path
+    // guard (1.14 of the FP's displacement), and with the outer corner FAP sent at the same
+    // value the Xface fear stream folded 99 triangle-frames there (none when rigid). The
+    // borders are still refined for the skin around it: the guards check the rigid rows at
+    // every border, and on the 30k face FAPs 6 and 7 kept 8 and 3 folds at their range ends
+    // without the added ones (none with them).
+    let rigid = path.recess.is_some();
     for _ in 0..REFINE_ROUNDS {
         if borders.len() >= MAX_BORDERS {
             break;
@@ -753,31 +764,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     for (m, verts) in &by_mesh {
         let Some(g) = ctx.mesh(*m) else { continue };
         let fp = (*m == fm).then_some((fv, &path));
-        let mut tracks = match last_tracks.as_mut().and_then(|t| t.remove(m)) {
-            Some(t) => t,
-            None => sample(g, verts, &borders, dir, unit, jump, fp),
-        };
-        place_unplaced(g, verts, &borders, dir, unit, jump, fp, &mut tracks);
-        let mut ids = Vec::with_capacity(verts.len());
-        let mut fixed = Vec::with_capacity(verts.len());
-        let mut surface_paths = Vec::with_capacity(verts.len());
-        // The tracks go as their paths are made: on a dense scan each is kilobytes.
-        for (v, t) in verts.iter().zip(tracks) {
-            let q = g.face[v.vertex as usize];
-            let is_fp = fp.is_some_and(|(x, _)| x == v.vertex);
-            let w = if is_fp { 1.0 } else { v.weight };
-            let xy = |b: i32| dir * (w * f64::from(b) * unit);
-            surface_paths.push(
-                borders
-                    .iter()
-                    .zip(&t.z)
-                    .zip(&t.off)
-                    .map(|((b, z), off)| off.unwrap_or_else(|| xy(*b).extend(z - q.z)))
-                    .collect::<Vec<DVec3>>(),
-            );
-            ids.push(v.vertex);
-            fixed.push(is_fp);
-        }
+        let ids: Vec<u32> = verts.iter().map(|v| v.vertex).collect();
+        let fixed: Vec<bool> = verts
+            .iter()
+            .map(|v| fp.is_some_and(|(x, _)| x == v.vertex))
+            .collect();
         // The fold-free fallbacks: every vertex follows the FP's depth change (`depths`, per
         // border) by its weight, a common displacement vector that the fold guard has
         // cleared. Made when a guard needs them, one at a time.
@@ -794,6 +785,31 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                         .collect()
                 })
                 .collect()
+        };
+        let mut surface_paths = if rigid {
+            fallback(&exact_z)
+        } else {
+            let mut tracks = match last_tracks.as_mut().and_then(|t| t.remove(m)) {
+                Some(t) => t,
+                None => sample(g, verts, &borders, dir, unit, jump, fp),
+            };
+            place_unplaced(g, verts, &borders, dir, unit, jump, fp, &mut tracks);
+            let mut paths = Vec::with_capacity(verts.len());
+            // The tracks go as their paths are made: on a dense scan each is kilobytes.
+            for ((v, t), is_fp) in verts.iter().zip(tracks).zip(&fixed) {
+                let q = g.face[v.vertex as usize];
+                let w = if *is_fp { 1.0 } else { v.weight };
+                let xy = |b: i32| dir * (w * f64::from(b) * unit);
+                paths.push(
+                    borders
+                        .iter()
+                        .zip(&t.z)
+                        .zip(&t.off)
+                        .map(|((b, z), off)| off.unwrap_or_else(|| xy(*b).extend(z - q.z)))
+                        .collect::<Vec<DVec3>>(),
+                );
+            }
+            paths
         };
         let skip = ctx.guard_openings(*m);
         let surf = g.surface();
@@ -925,7 +941,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     }
     if let Some(dz) = path.recess {
         notes.push(format!(
-            "the FP sits in a recess of the frontal view: towards one end of the range its own facets end at it, and the skin found there is {:.3} {} it; it keeps its depth that way, off the neutral surface",
+            "the FP sits in a recess of the frontal view: towards one end of the range its own facets end at it, and the skin found there is {:.3} {} it; it keeps its depth that way, off the neutral surface, and its region follows it by weight rather than the surface",
             dz.abs(),
             if dz > 0.0 { "in front of" } else { "behind" }
         ));

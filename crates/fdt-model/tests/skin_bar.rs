@@ -153,6 +153,57 @@ fn sliding_vertices_stay_on_the_neutral_surface() {
     assert!(over.is_empty(), "{}", over.join("\n"));
 }
 
+/// The inner lip corners (FPs 2.4 and 2.5 of FAPs 6, 7, 12 and 13) sit in a recess of the
+/// frontal view: towards one end of each range the FP's own facets end at it, and it keeps its
+/// depth there, off the skin. Their regions follow them by weight rather than the skin the FP
+/// does not follow (`fdt_model::slide`): in every interval no vertex moves farther than the FP,
+/// nor against it. Localised on the skin, vertex 62 beside the corner 2.5 was pushed past the
+/// corner by the path guard, to 1.14 of the FP's displacement under FAP 13, and with the outer
+/// corner raises sent at the same value the Xface fear stream folded 99 triangle-frames there.
+#[test]
+fn regions_of_fps_in_a_recess_move_no_farther_than_the_fp() {
+    let c = common::mediapipe_compiled();
+    let target = "mediapipe-face";
+    for n in [6u8, 7, 12, 13] {
+        let table = c
+            .tables
+            .tables
+            .iter()
+            .find(|t| t.fap_id == n)
+            .unwrap_or_else(|| panic!("FAP {n} has a table"));
+        let m = &table.meshes[0];
+        assert_eq!(m.target, target);
+        let ni = m.borders.len() - 1;
+        let fp_row = m
+            .indices
+            .iter()
+            .position(|&v| {
+                matches!(
+                    c.provenance.why(n, 1, target, v),
+                    Some(fdt_model::Why::FeaturePoint { .. })
+                )
+            })
+            .unwrap_or_else(|| panic!("FAP {n}: the FP is in its table"));
+        let d = |r: usize, k: usize| {
+            let [x, y, z] = m.displacements[r * ni + k];
+            glam::DVec3::new(f64::from(x), f64::from(y), f64::from(z))
+        };
+        for k in 0..ni {
+            let f = d(fp_row, k);
+            let ff = f.length_squared();
+            assert!(ff > 0.0, "FAP {n} interval {k}: the FP does not move");
+            for (r, &v) in m.indices.iter().enumerate() {
+                let u = d(r, k);
+                // f32 displacements: no longer than the FP's within their rounding.
+                assert!(
+                    u.length_squared() <= ff * (1.0 + 1e-5) && u.dot(f) >= 0.0,
+                    "FAP {n} interval {k}: vertex {v} moves {u}, the FP {f}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn no_fold_overs_across_each_range() {
     let c = common::mediapipe_compiled();
