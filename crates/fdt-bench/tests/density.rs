@@ -2,12 +2,14 @@
 //! into 9 (4 096 vertices, the benchmarks' 5k face; same surface, feature points and frame).
 //!
 //! Known defect, pinned: the bar holds on the shipped 468-vertex meshes (`fdt-model`'s
-//! `fold_bar` test) but not here, where 7 FAPs turn 2–8 skin triangles at a range end. The folds
-//! sit where a region's edge or a seam's end meets small triangles (the jaw and the corner
-//! stretches at the mouth corner, the outer brow's end). Each FAP may fold at most what it folds
-//! now, so a regression fails; an improvement shows in the message. (Until the sheets that close
-//! this face's mouth and eyes were found as openings, their triangles counted as skin: 14 FAPs
-//! folded then.)
+//! `fold_bar` test) but not here, where 3 FAPs turn 2–6 skin triangles at a range end. The folds
+//! sit where a region's edge meets small triangles (the jaw at the mouth corner, the outer
+//! brow's end). Each FAP may fold at most what it folds now, so a regression fails; an
+//! improvement shows in the message. (Until the sheets that close this face's mouth and eyes
+//! were found as openings, their triangles counted as skin: 14 FAPs folded then. The inner
+//! corner stretches 6/7 folded 7 each until the regions of FPs in a recess followed their FP by
+//! weight, and the outer ones 53/54 8 each until a region whose guarded paths on the skin still
+//! fold follows its FP by weight when that folds less: `fdt_model::slide`.)
 
 use fdt_bench::face::{BaseFace, BenchFace};
 use fdt_model::metrics::{self, single};
@@ -28,7 +30,7 @@ fn face_5k() -> &'static (BenchFace, Compiled) {
 /// Triangles turned over at the two range ends together, per FAP, on the 5k face today (the
 /// outer brows 35/36 turned 8 each before their on-surface blend stepped only where it tilts
 /// no triangle further).
-const KNOWN: &[(u8, usize)] = &[(3, 2), (6, 7), (7, 7), (35, 6), (36, 6), (53, 8), (54, 8)];
+const KNOWN: &[(u8, usize)] = &[(3, 2), (35, 6), (36, 6)];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
@@ -202,4 +204,46 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
         .collect();
     assert!(outside.is_empty(), "FAP, vertices outside: {outside:?}");
     assert_eq!(report.summary.errors, 0, "{:?}", report.summary);
+}
+
+/// Skin triangles turned over, summed over the frames of each Xface stream on the 5k face today
+/// (joy, anger, fear). Known defect, pinned like the range ends above: the shipped models and
+/// the small head fold none (`fdt-cli`'s play test). Before the regions of FPs in a recess, and
+/// regions whose guarded paths on the skin still fold, followed their FP by weight, `fdt-build
+/// play` counted 125, 48 and 1321 (every triangle; it counts 14, 14 and 1055 now).
+const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 14), ("anger", 14), ("fear", 1048)];
+
+#[test]
+fn the_xface_streams_on_the_5k_face_fold_at_most_the_known_triangles() {
+    let (face, c) = face_5k();
+    let ctx = Context::new(&face.model);
+    let ev = Evaluator::new(&c.tables);
+    let skip = metrics::skin_openings(&ctx);
+    let before = metrics::neutral(&ctx);
+    let mut worse = Vec::new();
+    let mut now = Vec::new();
+    for &(name, known) in KNOWN_STREAMS {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join(format!("../../tests/fap/xface/{name}.fap"));
+        let mut sources = fdt_diag::SourceMap::new();
+        let (stream, _) = fdt_fap::load(&path, &mut sources).unwrap();
+        let turned: usize = stream
+            .fap_values()
+            .iter()
+            .map(|frame| {
+                let after = metrics::deform(&ctx, &ev, frame);
+                metrics::normal_flips(&ctx, &before, &after, &skip).len()
+            })
+            .sum();
+        now.push(format!("{name}: {turned}"));
+        if turned > known {
+            worse.push(format!("{name}: {turned} (known {known})"));
+        }
+    }
+    assert!(
+        worse.is_empty(),
+        "more triangle-frames folded than known: {}\n(now: {})",
+        worse.join(", "),
+        now.join(", ")
+    );
 }

@@ -761,6 +761,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
     let mut prov = FapProvenance::new(fap, Some(MoveKind::Slide), Some(reg.fp));
     prov.region = reg.describe();
     let mut unfolded = 0;
+    // Meshes whose region follows the FP by weight as the last resort: the triangles turned
+    // over on the skin and by weight.
+    let mut followed: Vec<(usize, usize)> = Vec::new();
     for (m, verts) in &by_mesh {
         let Some(g) = ctx.mesh(*m) else { continue };
         let fp = (*m == fm).then_some((fv, &path));
@@ -885,6 +888,23 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             }
             None => changed + unfold(&mut surface_paths).changed,
         };
+        // The last resort: where the guarded paths on the skin still turn triangles over, the
+        // region follows the FP by weight, guarded the same way, when that turns fewer. On the
+        // 30k face it takes the range-end folds of FAP 4 from 75 to none and of 53/54 from 166
+        // to 24, and most visemes' folds with them. A lip band's FAP folds beyond its fitted
+        // range by design, and keeps its paths.
+        if !rigid && entry.extent.is_none() {
+            let on_skin =
+                fold::turned_over_by_paths(&g.face, &g.triangles, &ids, &surface_paths, skip);
+            if on_skin > 0 {
+                let mut by_weight = fallback(&exact_z);
+                let left = unfold(&mut by_weight).turned;
+                if left < on_skin {
+                    surface_paths = by_weight;
+                    followed.push((on_skin, left));
+                }
+            }
+        }
         // To world directions in place: the table is made from these.
         let mut paths = surface_paths;
         for p in &mut paths {
@@ -921,6 +941,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         notes.push(format!(
             "its range is fitted to the lip band's height on this model, [{}, {}] (alone it compresses the band by at most {}); its table follows the skin on to [{}, {}], where the other contour's FAPs, sent with it, keep the band whole",
             entry.range[0], entry.range[1], fold::MAX_COMPRESSION, e[0], e[1]
+        ));
+    }
+    for (on_skin, left) in &followed {
+        notes.push(format!(
+            "its region follows the FP by weight rather than the skin, where its paths on the skin still turned {on_skin} triangles over at some border ({left} this way)"
         ));
     }
     if unfolded > 0 {
