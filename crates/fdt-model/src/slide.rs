@@ -21,6 +21,13 @@
 //! ([`limited_depths`]). A last check ([`fold::unfold_paths`]) scales single vertices' paths
 //! where a triangle would still turn; for the FAPs of [`ON_SURFACE_BLEND`] the scaled paths go
 //! back onto the skin where that leaves the triangles as clear of the fold.
+//!
+//! Two cases follow the FP by weight throughout instead of the skin (each vertex its weight
+//! times the FP's displacement, depth included, under the same guards): an FP in a recess of
+//! the frontal view, which keeps its depth off the skin towards one end of its range
+//! ([`Path::recess`]), takes its region along rather than leave it on skin the FP does not
+//! follow; and a region whose guarded paths on the skin still turn triangles over takes the
+//! rigid paths when they turn fewer.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
@@ -948,7 +955,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             "its region follows the FP by weight rather than the skin, where its paths on the skin still turned {on_skin} triangles over at some border ({left} this way)"
         ));
     }
-    if unfolded > 0 {
+    // A region that follows the FP by weight does so throughout, as its own note says.
+    if unfolded > 0 && !rigid && followed.is_empty() {
         notes.push(format!(
             "{unfolded} vertices follow the FP's depth by their weight rather than the surface, where the surface's depth would fold a triangle"
         ));
