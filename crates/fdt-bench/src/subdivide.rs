@@ -14,6 +14,14 @@
 //! With `E` edges and `F` triangles the result has `V + E(k−1) + F(k−1)(k−2)/2` vertices and
 //! `F·k²` triangles ([`vertex_count`]). Triangles keep the winding of the triangle they come
 //! from.
+//!
+//! The new points are computed in an order that mirroring in x does not change (each edge from
+//! the end with the smaller `(y, z, |x|)`, each interior point's three terms summed in that
+//! order), and IEEE arithmetic is exact under a change of sign, so a mesh that is its own
+//! mirror image in x gives a subdivision that is too, bit for bit. The mirror checks of the
+//! report then see the modelers' own asymmetry, not the rounding of the subdivision (computed
+//! from the lower-numbered end instead, the 30k face's mirrored points differed in their last
+//! bits).
 
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -86,6 +94,41 @@ pub fn segments_for(v: u64, e: u64, f: u64, target: u64) -> u32 {
         .unwrap_or(1)
 }
 
+/// The order in which points enter a sum: by `(y, z, |x|)`, which mirroring in x keeps.
+fn mirror_order(a: DVec3, b: DVec3) -> std::cmp::Ordering {
+    a.y.total_cmp(&b.y)
+        .then(a.z.total_cmp(&b.z))
+        .then(a.x.abs().total_cmp(&b.x.abs()))
+}
+
+/// Point `s` of `k` on the segment from `p` to `q`, computed from the end that comes first in
+/// [`mirror_order`] (from the nearer end when the two are mirror images), so the mirrored
+/// segment gives the mirrored point exactly.
+fn edge_position(p: DVec3, q: DVec3, s: u32, k: u32) -> DVec3 {
+    let from_p = match mirror_order(p, q) {
+        std::cmp::Ordering::Less => true,
+        std::cmp::Ordering::Greater => false,
+        std::cmp::Ordering::Equal => 2 * s <= k,
+    };
+    if from_p {
+        p + (q - p) * (f64::from(s) / f64::from(k))
+    } else {
+        q + (p - q) * (f64::from(k - s) / f64::from(k))
+    }
+}
+
+/// `Σ wᵢ·pᵢ` summed in [`mirror_order`] of the points (ties by weight, then by the sign of x),
+/// so the mirrored triangle gives the mirrored point exactly.
+fn interior_position(mut terms: [(f64, DVec3); 3]) -> DVec3 {
+    terms.sort_by(|(wa, a), (wb, b)| {
+        mirror_order(*a, *b)
+            .then(wa.total_cmp(wb))
+            .then(a.x.total_cmp(&b.x))
+    });
+    let [(w0, p0), (w1, p1), (w2, p2)] = terms;
+    p0 * w0 + p1 * w1 + p2 * w2
+}
+
 /// Splits every triangle of (`positions`, `triangles`) into `k²` (see the module docs).
 ///
 /// ```
@@ -132,7 +175,7 @@ pub fn subdivide(
         edge_base.insert((a, b), out.len() as u32);
         let (pa, pb) = (positions[a as usize], positions[b as usize]);
         for s in 1..k {
-            out.push(pa + (pb - pa) * (f64::from(s) / f64::from(k)));
+            out.push(edge_position(pa, pb, s, k));
         }
     }
     // Point `s` (0..=k) of the edge walked from `u` to `v`.
@@ -170,7 +213,11 @@ pub fn subdivide(
                     edge_point(b, c, j)
                 } else {
                     let (fi, fj, fk) = (f64::from(i), f64::from(j), f64::from(k));
-                    out.push(pa * ((fk - fi - fj) / fk) + pb * (fi / fk) + pc * (fj / fk));
+                    out.push(interior_position([
+                        ((fk - fi - fj) / fk, pa),
+                        (fi / fk, pb),
+                        (fj / fk, pc),
+                    ]));
                     next_interior += 1;
                     next_interior - 1
                 };
@@ -228,6 +275,40 @@ mod tests {
                 "k = {k}"
             );
             assert_eq!(s.triangles.len(), 2 * (k * k) as usize);
+        }
+    }
+
+    /// Bit patterns of a point and of its mirror image in x (signed zeros taken as one).
+    fn bits(p: DVec3) -> [u64; 3] {
+        let z = |v: f64| if v == 0.0 { 0 } else { v.to_bits() };
+        [z(p.x), z(p.y), z(p.z)]
+    }
+
+    #[test]
+    fn a_mirror_symmetric_mesh_subdivides_into_a_mirror_symmetric_one() {
+        // Two midline vertices and two mirrored pairs, numbered so that mirrored edges run the
+        // other way and mirrored triangles list their corners in another order; the triangle
+        // 0–2–5 and the edge 2–5 are their own mirror images.
+        let p = vec![
+            DVec3::new(0.0, 0.13, 1.7),
+            DVec3::new(0.0, 1.9, 0.37),
+            DVec3::new(0.71, 0.29, 0.53),
+            DVec3::new(-1.3, 1.1, 0.23),
+            DVec3::new(1.3, 1.1, 0.23),
+            DVec3::new(-0.71, 0.29, 0.53),
+        ];
+        let t = vec![[0, 2, 1], [2, 4, 1], [1, 5, 0], [1, 3, 5], [5, 2, 0]];
+        for k in [2, 3, 7, 8] {
+            let s = subdivide(&p, &t, k).unwrap();
+            let all: std::collections::BTreeSet<[u64; 3]> =
+                s.positions.iter().map(|q| bits(*q)).collect();
+            for q in &s.positions {
+                let m = DVec3::new(-q.x, q.y, q.z);
+                assert!(
+                    all.contains(&bits(m)),
+                    "k = {k}: {q} has no exact mirror image"
+                );
+            }
         }
     }
 
