@@ -866,7 +866,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // the steady fallback is tried from the same surface paths: only there they are copied.
         let steady = (steady_z != exact_z).then(|| surface_paths.clone());
         let changed = blend(&mut surface_paths, &exact_z);
-        unfolded += match steady {
+        // Vertices blended, and the triangles the chosen paths still turn over (as
+        // `unfold_paths` counted them).
+        let (blended, on_skin) = match steady {
             Some(mut steady) => {
                 let c2 = blend(&mut steady, &steady_z);
                 if same_bits(&steady, &surface_paths) {
@@ -874,7 +876,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     // paths too, which turn no more triangles and depart no further: the
                     // steady try is kept, and unfolded once.
                     drop(steady);
-                    c2 + unfold(&mut surface_paths).changed
+                    let left = unfold(&mut surface_paths);
+                    (c2 + left.changed, left.turned)
                 } else {
                     let left = unfold(&mut surface_paths);
                     let (changed, turned) = (changed + left.changed, left.turned);
@@ -887,29 +890,29 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
                     if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
                         surface_paths = steady;
-                        c2
+                        (c2, t2)
                     } else {
-                        changed
+                        (changed, turned)
                     }
                 }
             }
-            None => changed + unfold(&mut surface_paths).changed,
+            None => {
+                let left = unfold(&mut surface_paths);
+                (changed + left.changed, left.turned)
+            }
         };
+        unfolded += blended;
         // The last resort: where the guarded paths on the skin still turn triangles over, the
         // region follows the FP by weight, guarded the same way, when that turns fewer. On the
         // 30k face it takes the range-end folds of FAP 4 from 75 to none and of 53/54 from 166
         // to 24, and most visemes' folds with them. A lip band's FAP folds beyond its fitted
         // range by design, and keeps its paths.
-        if !rigid && entry.extent.is_none() {
-            let on_skin =
-                fold::turned_over_by_paths(&g.face, &g.triangles, &ids, &surface_paths, skip);
-            if on_skin > 0 {
-                let mut by_weight = fallback(&exact_z);
-                let left = unfold(&mut by_weight).turned;
-                if left < on_skin {
-                    surface_paths = by_weight;
-                    followed.push((on_skin, left));
-                }
+        if !rigid && entry.extent.is_none() && on_skin > 0 {
+            let mut by_weight = fallback(&exact_z);
+            let left = unfold(&mut by_weight).turned;
+            if left < on_skin {
+                surface_paths = by_weight;
+                followed.push((on_skin, left));
             }
         }
         // To world directions in place: the table is made from these.
