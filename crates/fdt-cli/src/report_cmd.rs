@@ -13,7 +13,7 @@ use fdt_semantics::FaceModel;
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct GateArgs {
     /// Fail (exit 1) when this check fails: a check name, or `warnings` for every warning
-    /// (repeatable). Checks: fp-accuracy, fp-surface, locality, leakage, flips,
+    /// (repeatable). Checks: fp-accuracy, fp-reach, fp-surface, locality, leakage, flips,
     /// surface-departure, mirror, high-level-flips, missing-fp, not-implemented.
     #[arg(long, value_name = "CHECK")]
     pub deny: Vec<String>,

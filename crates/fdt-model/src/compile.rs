@@ -404,6 +404,7 @@ fn build_rotation(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, 
     }
     prov.sort();
     prov.notes = r.notes.clone();
+    prov.reach = within_reach(entry.range, r.reachable);
     Ok(FapOutput {
         table: FapTable {
             fap_id: fap,
@@ -415,6 +416,20 @@ fn build_rotation(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, 
         notes: r.notes,
         pivots: Vec::new(),
     })
+}
+
+/// The whole amplitudes of `range` inside `reachable`, when that is less than the range.
+fn within_reach(range: [i32; 2], reachable: (f64, f64)) -> Option<[i32; 2]> {
+    let (lo, hi) = (f64::from(range[0]), f64::from(range[1]));
+    if reachable.0 <= lo && reachable.1 >= hi {
+        return None;
+    }
+    // Rounded inwards, so every amplitude of the result is reachable; 0 (the neutral face)
+    // always is.
+    Some([
+        reachable.0.max(lo).ceil().min(0.0) as i32,
+        reachable.1.min(hi).floor().max(0.0) as i32,
+    ])
 }
 
 fn transform_output(
@@ -443,4 +458,22 @@ fn transform_output(
         notes: Vec::new(),
         pivots: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::within_reach;
+
+    #[test]
+    fn the_reach_is_given_only_where_it_is_less_than_the_range_and_rounded_inwards() {
+        assert_eq!(within_reach([-1080, 1080], (-2000.0, 1500.0)), None);
+        assert_eq!(within_reach([-1080, 1080], (-1080.0, 1080.0)), None);
+        assert_eq!(
+            within_reach([-1080, 1080], (-488.2, 1500.0)),
+            Some([-488, 1080])
+        );
+        assert_eq!(within_reach([0, 800], (-5.0, 640.7)), Some([0, 640]));
+        // A reach that ends on the wrong side of 0 still leaves the neutral face.
+        assert_eq!(within_reach([-600, 600], (3.0, 700.0)), Some([0, 600]));
+    }
 }

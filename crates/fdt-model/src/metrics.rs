@@ -76,12 +76,26 @@ pub struct FpAccuracy {
 }
 
 /// Measures how exactly the FP of a slide or translate FAP moves (rotations: along the arc, the
-/// driven coordinate is the chord's component and is measured the same way).
+/// driven coordinate is the chord's component and is measured the same way), at the
+/// [`test_amplitudes`] of the entry's range.
 pub fn fp_accuracy(
     ctx: &Context,
     eval: &Evaluator,
     fap: u8,
     entry: &FapImpl,
+) -> Option<FpAccuracy> {
+    fp_accuracy_over(ctx, eval, fap, entry, entry.range)
+}
+
+/// [`fp_accuracy`] at the [`test_amplitudes`] of `range` instead of the entry's: a rotation
+/// whose FP reaches the end of its arc inside the range is measured where it can follow
+/// (see [`crate::FapProvenance::reach`]).
+pub fn fp_accuracy_over(
+    ctx: &Context,
+    eval: &Evaluator,
+    fap: u8,
+    entry: &FapImpl,
+    range: [i32; 2],
 ) -> Option<FpAccuracy> {
     let fp = entry.fp?;
     let meshes = region::object_meshes(ctx, entry).ok()?;
@@ -99,7 +113,7 @@ pub fn fp_accuracy(
         off_axis: 0.0,
         off_surface: 0.0,
     };
-    for f in test_amplitudes(entry.range) {
+    for f in test_amplitudes(range) {
         let pos = deform(ctx, eval, &single(fap, f));
         let p = pos[m.0 as usize][v as usize];
         let d = p - g.world[v as usize];

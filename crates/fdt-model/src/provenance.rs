@@ -140,6 +140,11 @@ pub struct FapProvenance {
     pub vertices: Vec<VertexWhy>,
     /// Interval borders chosen, and why (crossings, merges, refinements).
     pub notes: Vec<String>,
+    /// The whole amplitudes between which the table moves the FP by F·FAPU, where that is less
+    /// than the FAP's range: a rotated FP that reaches the end of its arc (an upper lid at the
+    /// top of its eyeball) stays there beyond. `None`: the whole range.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reach: Option<[i32; 2]>,
 }
 
 impl FapProvenance {

@@ -165,7 +165,13 @@ impl Region {
     }
 }
 
-/// Even–odd point-in-polygon test.
+/// Even–odd point-in-polygon test of the closed polygon: a point on its boundary is inside.
+///
+/// Mirroring in x negates every computed crossing exactly, so a point strictly inside or
+/// outside gets the same answer as its mirror image; only a crossing exactly at the point
+/// would count on one side and not on the other, which is why the boundary is decided
+/// explicitly (a grid vertex at a bounding FP of the left eye and its mirror at the right one
+/// are both members).
 pub fn inside_polygon(poly: &[DVec2], p: DVec2) -> bool {
     let n = poly.len();
     if n < 3 {
@@ -175,8 +181,14 @@ pub fn inside_polygon(poly: &[DVec2], p: DVec2) -> bool {
     let mut j = n - 1;
     for i in 0..n {
         let (a, b) = (poly[i], poly[j]);
+        if a == p || (a.y == p.y && b.y == p.y && (a.x.min(b.x)..=a.x.max(b.x)).contains(&p.x)) {
+            return true;
+        }
         if (a.y > p.y) != (b.y > p.y) {
             let x = a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y);
+            if p.x == x {
+                return true;
+            }
             if p.x < x {
                 inside = !inside;
             }
@@ -614,6 +626,29 @@ mod tests {
         assert!(inside_polygon(&sq, DVec2::new(0.5, 0.5)));
         assert!(!inside_polygon(&sq, DVec2::new(1.5, 0.5)));
         assert!(!inside_polygon(&sq[..2], DVec2::new(0.5, 0.0)));
+        // The boundary is inside, for a polygon and for its mirror image alike.
+        let left = [
+            DVec2::new(2.0, 2.5),
+            DVec2::new(1.0, 5.0),
+            DVec2::new(3.0, 6.0),
+            DVec2::new(5.0, 5.0),
+            DVec2::new(3.0, 2.0),
+        ];
+        let right = left.map(|p| DVec2::new(-p.x, p.y));
+        let probes = [(1.0, 5.0), (3.0, 6.0), (4.0, 5.5), (3.0, 2.0), (2.5, 2.25)];
+        for (x, y) in probes {
+            assert!(inside_polygon(&left, DVec2::new(x, y)), "({x}, {y})");
+            assert!(inside_polygon(&right, DVec2::new(-x, y)), "({}, {y})", -x);
+        }
+        for x in (-12..=12).map(|i| f64::from(i) * 0.5) {
+            for y in (0..=16).map(|i| f64::from(i) * 0.5) {
+                assert_eq!(
+                    inside_polygon(&left, DVec2::new(x, y)),
+                    inside_polygon(&right, DVec2::new(-x, y)),
+                    "({x}, {y})"
+                );
+            }
+        }
     }
 
     #[test]

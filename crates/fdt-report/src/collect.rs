@@ -373,19 +373,22 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
     }
     // A rotated FP moves along an arc: only its driven coordinate is judged, not the chord's
     // movement across the axis; only a sliding FP must stay on the surface.
-    r.checks.fp_accuracy = metrics::fp_accuracy(ctx, env.eval, n, entry).map(|a| FpAccuracy {
-        driven_error: a.driven_error,
-        off_axis: if entry.kind == MoveKind::Rotate {
-            0.0
-        } else {
-            a.off_axis
-        },
-        off_surface: if entry.kind == MoveKind::Slide {
-            a.off_surface
-        } else {
-            0.0
-        },
-    });
+    r.checks.reach = prov.and_then(|p| p.reach);
+    let measured = r.checks.reach.unwrap_or(entry.range);
+    r.checks.fp_accuracy =
+        metrics::fp_accuracy_over(ctx, env.eval, n, entry, measured).map(|a| FpAccuracy {
+            driven_error: a.driven_error,
+            off_axis: if entry.kind == MoveKind::Rotate {
+                0.0
+            } else {
+                a.off_axis
+            },
+            off_surface: if entry.kind == MoveKind::Slide {
+                a.off_surface
+            } else {
+                0.0
+            },
+        });
     r.checks.locality = locality(ctx, n, entry, &moved);
     r.checks.leakage = env.openings.leakage(ctx, entry, &moved);
     r.checks.mirror = mirror(env, n, entry);

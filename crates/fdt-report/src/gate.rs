@@ -19,6 +19,11 @@ pub const CHECKS: &[(&str, Severity, &str)] = &[
         "the FP moves by amplitude × FAPU along the FAP's axis (worst relative error, and movement across the axis)",
     ),
     (
+        "fp-reach",
+        Severity::Warning,
+        "a rotated FP can follow amplitude × FAPU over the whole range (an upper lid that reaches the top of its eyeball stays there)",
+    ),
+    (
         "fp-surface",
         Severity::Warning,
         "a sliding FAP's FP stays on the neutral surface (distance / displacement)",
@@ -238,6 +243,17 @@ pub fn findings(report: &Report, gate: &Gate) -> Vec<Finding> {
             continue;
         }
         let c = &f.checks;
+        if let (Some(reach), Some(range)) = (c.reach, f.range) {
+            push(
+                "fp-reach",
+                n,
+                None,
+                format!(
+                    "FAP {} {}: the FP reaches the end of its arc and follows F × FAPU only for F in [{}, {}] of its range [{}, {}]; beyond, it stays (FP accuracy is measured over [{}, {}])",
+                    f.fap, f.name, reach[0], reach[1], range[0], range[1], reach[0], reach[1]
+                ),
+            );
+        }
         if let Some(a) = &c.fp_accuracy {
             if a.driven_error > t.fp_error {
                 push(

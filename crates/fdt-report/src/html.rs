@@ -597,8 +597,10 @@ fn fap_table(h: &mut String, report: &Report) {
             escape(f.kind.as_deref().unwrap_or("")),
             escape(f.fp.as_deref().unwrap_or("")),
             escape(&f.objects.join(", ")),
-            f.range
-                .map_or_else(String::new, |r| format!("{} … {}", r[0], r[1])),
+            f.range.map_or_else(String::new, |r| match c.reach {
+                Some(q) => format!("{} … {} (FP follows {} … {})", r[0], r[1], q[0], q[1]),
+                None => format!("{} … {}", r[0], r[1]),
+            }),
             f.region_vertices,
             f.intervals,
             num(f.peak_displacement),

@@ -171,9 +171,14 @@ pub struct FapReport {
 /// The checks of design.md §5 for one FAP; `None` where a check does not apply.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Checks {
-    /// How exactly the FP follows amplitude × FAPU.
+    /// How exactly the FP follows amplitude × FAPU (over [`Checks::reach`] when that is given).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fp_accuracy: Option<FpAccuracy>,
+    /// The amplitudes the FP can follow, where they are less than the range: a rotated FP (an
+    /// upper lid at the top of its eyeball, the chin) reaches the end of its arc there and
+    /// stays.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reach: Option<[i32; 2]>,
     /// Vertices that move although they lie outside the FAP's region.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub locality: Option<VertexCheck>,

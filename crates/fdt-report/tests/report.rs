@@ -205,6 +205,7 @@ fn each_rule_fires_above_its_threshold_and_not_at_it() {
             partner: 4,
             error: Some(t.mirror_error),
         }),
+        reach: None,
     };
     assert!(fired(at.clone()).is_empty(), "{:?}", fired(at));
     let e = Severity::Error;
@@ -286,6 +287,14 @@ fn each_rule_fires_above_its_threshold_and_not_at_it() {
             "mirror",
             w,
         ),
+        (
+            Checks {
+                reach: Some([-400, 1080]),
+                ..Checks::default()
+            },
+            "fp-reach",
+            w,
+        ),
     ];
     for (c, name, sev) in cases {
         assert_eq!(fired(c), vec![(name.to_string(), sev)], "{name}");
@@ -364,4 +373,52 @@ proptest! {
         let e = html::escape(&s);
         prop_assert!(!e.contains(['<', '>', '"', '\'']));
     }
+}
+
+/// The small head's upper lids sit near the top of their eyeballs: opening them (FAP 19/20 < 0)
+/// reaches the top of the arc at F = −488, where the lid stops. The report says so and judges
+/// the FP where the lid can follow, so the small head's report passes.
+#[test]
+fn a_lid_that_reaches_the_top_of_its_eyeball_is_judged_where_it_can_follow() {
+    let r = small_report();
+    for n in [19u8, 20] {
+        let f = &r.faps[usize::from(n) - 3];
+        let reach = f
+            .checks
+            .reach
+            .unwrap_or_else(|| panic!("FAP {n}: no reach"));
+        let range = f.range.unwrap();
+        assert_eq!(
+            reach[1], range[1],
+            "FAP {n}: closing is reachable to the end"
+        );
+        assert!(
+            reach[0] > range[0] && reach[0] < -300,
+            "FAP {n}: opening stops part way: {reach:?}"
+        );
+        let acc = f.checks.fp_accuracy.unwrap();
+        assert!(acc.driven_error < 0.01, "FAP {n}: {acc:?}");
+    }
+    // The lower lids and the jaw follow over their whole range.
+    for n in [3u8, 21, 22] {
+        assert_eq!(r.faps[usize::from(n) - 3].checks.reach, None, "FAP {n}");
+    }
+    let found: Vec<(String, Option<u8>, Severity)> = r
+        .findings
+        .iter()
+        .filter(|f| f.check.starts_with("fp-"))
+        .map(|f| (f.check.clone(), f.fap, f.severity))
+        .collect();
+    assert_eq!(
+        found,
+        [
+            ("fp-reach".to_string(), Some(19), Severity::Warning),
+            ("fp-reach".to_string(), Some(20), Severity::Warning)
+        ]
+    );
+    assert!(
+        r.findings.iter().all(|f| f.severity != Severity::Error),
+        "the small head's report passes: {:?}",
+        r.findings
+    );
 }
