@@ -233,22 +233,46 @@ pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64)
 
 /// For each vertex of a mesh, its mirror image (x → −x in the face frame) when one lies within
 /// `tol` (world units); `None` when some vertex has none.
+///
+/// Where several vertices lie at the mirrored place (the two lips' vertices of a closed mouth
+/// drawn as one seam with separate vertices, each lip's own), the mirror is the one whose
+/// neighbours lie where the vertex's own neighbours' mirror images do: an upper-lip vertex maps
+/// to the upper-lip vertex of the other side, not to whichever of the pair comes first.
 pub fn mirror_map(ctx: &Context, mesh: MeshId, tol: f64) -> Option<Vec<u32>> {
     let g = ctx.mesh(mesh)?;
     let mut order: Vec<u32> = (0..g.face.len() as u32).collect();
     order.sort_by(|a, b| g.face[*a as usize].x.total_cmp(&g.face[*b as usize].x));
     let xs: Vec<f64> = order.iter().map(|&i| g.face[i as usize].x).collect();
+    let topology = g.topology();
+    let around = |v: u32| -> DVec3 {
+        let n = topology.neighbours(v);
+        n.iter().map(|&w| g.face[w as usize]).sum::<DVec3>() / n.len().max(1) as f64
+    };
     let mut map = Vec::with_capacity(g.face.len());
-    for q in &g.face {
+    for (v, q) in g.face.iter().enumerate() {
         let m = DVec3::new(-q.x, q.y, q.z);
         let lo = xs.partition_point(|x| *x < m.x - tol);
         let hi = xs.partition_point(|x| *x <= m.x + tol);
-        let best = order[lo..hi]
+        let near: Vec<(f64, u32)> = order[lo..hi]
             .iter()
             .map(|&j| (g.face[j as usize].distance(m), j))
             .filter(|(d, _)| *d <= tol)
-            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))?;
-        map.push(best.1);
+            .collect();
+        let closest = near.iter().map(|c| c.0).min_by(f64::total_cmp)?;
+        let mut tied = near.iter().filter(|c| c.0 == closest).map(|c| c.1);
+        let best = match (tied.next(), tied.next()) {
+            (Some(j), None) => j,
+            _ => {
+                let a = around(v as u32);
+                let want = DVec3::new(-a.x, a.y, a.z);
+                near.iter()
+                    .filter(|c| c.0 == closest)
+                    .map(|c| (around(c.1).distance(want), c.1))
+                    .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?
+                    .1
+            }
+        };
+        map.push(best);
     }
     Some(map)
 }

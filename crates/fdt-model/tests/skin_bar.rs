@@ -447,3 +447,22 @@ fn provenance_says_why_a_vertex_moves() {
     ));
     assert_eq!(c.provenance.why(5, 1, target, 13), None);
 }
+
+/// A closed mouth drawn as one seam with separate vertices for each lip: the small head's
+/// lower-lip copies 285–287 lie where the upper-lip vertices 201–203 do. Each maps to the
+/// other side's vertex of its own lip (found by where its neighbours lie), not to whichever of
+/// the two coincident vertices comes first; with the first, the report compared the upper lip
+/// of one side with the lower lip of the other (FAPs 8/9 and 10/11 "mirrored" within 105 %).
+#[test]
+fn the_mirror_of_a_lip_seam_vertex_is_on_its_own_lip() {
+    let model = common::small_head();
+    let ctx = fdt_model::Context::new(&model);
+    let skin = ctx.role_meshes("skin")[0];
+    let map = metrics::mirror_map(&ctx, skin, 1e-6).expect("the small head is symmetric");
+    // Upper lip (x = -1, 0, 1), lower-lip copies (x = -1, 0, 1).
+    assert_eq!([map[201], map[202], map[203]], [203, 202, 201]);
+    assert_eq!([map[285], map[286], map[287]], [287, 286, 285]);
+    for (v, &m) in map.iter().enumerate() {
+        assert_eq!(map[m as usize], v as u32, "vertex {v} and its mirror {m}");
+    }
+}
