@@ -4,7 +4,7 @@
 //! Every measurement evaluates the tables as a player would, with [`fdt_table::Evaluator`]
 //! (the MPEG-4 decode rule), and compares with the model's neutral geometry in world space.
 
-use crate::context::Context;
+use crate::context::{Context, MeshGeom};
 use crate::region;
 use fdt_scene::MeshId;
 use fdt_semantics::fap_impl::{FapImpl, MoveKind};
@@ -211,7 +211,20 @@ pub fn normal_flips(
 /// The worst distance of a moved vertex from the neutral surface of its mesh, relative to
 /// `displacement` (the FAP's displacement F·FAPU).
 pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64) -> f64 {
-    let mut worst: f64 = 0.0;
+    surface_departures(ctx, after, displacement)
+        .iter()
+        .map(|d| d.2)
+        .fold(0.0, f64::max)
+}
+
+/// Every moved vertex's distance from the neutral surface of its mesh, relative to
+/// `displacement`, as (mesh, vertex, fraction) in mesh and vertex order.
+pub fn surface_departures(
+    ctx: &Context,
+    after: &[Vec<DVec3>],
+    displacement: f64,
+) -> Vec<(MeshId, u32, f64)> {
+    let mut out = Vec::new();
     for g in &ctx.meshes {
         let Some(a) = after.get(g.id.0 as usize) else {
             continue;
@@ -225,10 +238,25 @@ pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64)
                 .surface()
                 .distance_within(face, displacement.abs())
                 .unwrap_or(displacement.abs());
-            worst = worst.max(d / displacement.abs());
+            out.push((g.id, i as u32, d / displacement.abs()));
         }
     }
-    worst
+    out
+}
+
+/// True when vertex `v` of `g` lies on an open border of its mesh: one of its edges belongs to
+/// a single triangle (the edge of a face mesh that stops at the hairline, a lip of an open
+/// mouth). Such a vertex moved outwards leaves the mesh, where no surface continues it.
+pub fn on_open_border(g: &MeshGeom, v: u32) -> bool {
+    let topo = g.topology();
+    let tris = &g.triangles;
+    topo.neighbours(v).iter().any(|&w| {
+        topo.triangles_of(v)
+            .iter()
+            .filter(|&&t| tris[t as usize].contains(&w))
+            .count()
+            == 1
+    })
 }
 
 /// For each vertex of a mesh, its mirror image (x → −x in the face frame) when one lies within

@@ -466,3 +466,28 @@ fn the_mirror_of_a_lip_seam_vertex_is_on_its_own_lip() {
         assert_eq!(map[m as usize], v as u32, "vertex {v} and its mirror {m}");
     }
 }
+
+/// The MediaPipe face stops at the hairline: 332 and its mirror 103 above the outer brows are
+/// on its open border (the outer brow raises 35/36 move them off the mesh, the one place those
+/// FAPs leave the surface); the nasion side 417 and the lip corner 308 are inside.
+#[test]
+fn vertices_on_the_open_border_of_the_face_are_found() {
+    let ctx = common::mediapipe_ctx();
+    let g = ctx.mesh(ctx.role_meshes("skin")[0]).unwrap();
+    for (v, border) in [
+        (332, true),
+        (103, true),
+        (10, true),
+        (152, true),
+        (417, false),
+        (308, false),
+        (1, false),
+    ] {
+        assert_eq!(metrics::on_open_border(g, v), border, "vertex {v}");
+    }
+    let count = (0..g.world.len() as u32)
+        .filter(|&v| metrics::on_open_border(g, v))
+        .count();
+    // The canonical mesh's silhouette loop.
+    assert_eq!(count, 36);
+}

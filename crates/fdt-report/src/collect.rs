@@ -16,7 +16,7 @@ use fdt_semantics::{FaceModel, FpId, FpSource};
 use fdt_table::{Evaluator, ExpressionBlend, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 use glam::DVec3;
 use rayon::prelude::*;
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 /// Vertices named in a check's examples.
 const EXAMPLES: usize = 10;
@@ -40,6 +40,7 @@ pub fn collect(model: &FaceModel, compiled: &Compiled, gate: &Gate) -> Report {
         neutral: &neutral,
         openings: &openings,
         mirror: mirror_map.as_ref(),
+        limit: gate.thresholds.surface_departure,
     };
 
     let low: Vec<&fdt_model::FapCoverage> = compiled
@@ -147,6 +148,8 @@ struct Env<'a> {
     neutral: &'a [Vec<DVec3>],
     openings: &'a Openings,
     mirror: Option<&'a (MeshId, Vec<u32>)>,
+    /// The surface-departure threshold, which [`Departed`] counts against.
+    limit: f64,
 }
 
 fn fapu_values(model: &FaceModel) -> Vec<FapuValue> {
@@ -278,6 +281,34 @@ fn vertex_check(ctx: &Context, set: &BTreeSet<(MeshId, u32)>) -> VertexCheck {
     }
 }
 
+/// The vertices of `departed` over `limit`, counted, and the worst ten named (ties in vertex
+/// order).
+fn departed_vertices(
+    ctx: &Context,
+    departed: &BTreeMap<(MeshId, u32), f64>,
+    limit: f64,
+) -> Departed {
+    let mut over: Vec<(&(MeshId, u32), &f64)> =
+        departed.iter().filter(|(_, d)| **d > limit).collect();
+    over.sort_by(|a, b| b.1.total_cmp(a.1).then(a.0.cmp(b.0)));
+    Departed {
+        limit,
+        over: over.len(),
+        worst: over
+            .iter()
+            .take(EXAMPLES)
+            .map(|((m, v), d)| {
+                let g = ctx.mesh(*m);
+                DepartedVertex {
+                    vertex: format!("{}:{v}", g.map_or("?", |g| g.target.as_str())),
+                    departure: **d,
+                    on_border: g.is_some_and(|g| metrics::on_open_border(g, *v)),
+                }
+            })
+            .collect(),
+    }
+}
+
 /// The range ends that are not 0.
 fn ends(range: [i32; 2]) -> Vec<f64> {
     range
@@ -354,6 +385,8 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
 
     let mut flips = Flips { low: 0, high: 0 };
     let mut departure: f64 = 0.0;
+    // Per vertex, its worst departure over the range ends.
+    let mut departed: BTreeMap<(MeshId, u32), f64> = BTreeMap::new();
     for f in ends(entry.range) {
         let after = metrics::deform(ctx, env.eval, &metrics::single(n, f));
         r.peak_displacement = r.peak_displacement.max(peak(env.neutral, &after));
@@ -364,12 +397,17 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
             flips.high = k;
         }
         if entry.kind == MoveKind::Slide {
-            departure = departure.max(metrics::surface_departure(ctx, &after, f * unit));
+            for (m, v, d) in metrics::surface_departures(ctx, &after, f * unit) {
+                departure = departure.max(d);
+                let worst = departed.entry((m, v)).or_insert(d);
+                *worst = worst.max(d);
+            }
         }
     }
     r.checks.flips = Some(flips);
     if entry.kind == MoveKind::Slide {
         r.checks.surface_departure = Some(departure);
+        r.checks.departed = Some(departed_vertices(ctx, &departed, env.limit));
     }
     // A rotated FP moves along an arc: only its driven coordinate is judged, not the chord's
     // movement across the axis; only a sliding FP must stay on the surface.

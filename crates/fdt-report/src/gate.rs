@@ -362,11 +362,12 @@ pub fn findings(report: &Report, gate: &Gate) -> Vec<Finding> {
                 n,
                 None,
                 format!(
-                    "FAP {} {}: a moved vertex leaves the neutral surface by {} of the displacement (limit {})",
+                    "FAP {} {}: a moved vertex leaves the neutral surface by {} of the displacement (limit {}){}",
                     f.fap,
                     f.name,
                     percent(d),
-                    percent(t.surface_departure)
+                    percent(t.surface_departure),
+                    c.departed.as_ref().map_or_else(String::new, departed_words)
                 ),
             );
         }
@@ -422,6 +423,26 @@ pub fn percent(x: f64) -> String {
     } else {
         format!("{p:.2} %")
     }
+}
+
+/// Which vertices leave the surface, in words: `; 3 vertices by more than 1.0 %, the worst
+/// mediapipe-face:332 (on the mesh's open border)`.
+fn departed_words(d: &crate::model::Departed) -> String {
+    let Some(w) = d.worst.first() else {
+        return String::new();
+    };
+    format!(
+        "; {} {} by more than {}, the worst {}{}",
+        d.over,
+        if d.over == 1 { "vertex" } else { "vertices" },
+        percent(d.limit),
+        w.vertex,
+        if w.on_border {
+            " (on the mesh's open border)"
+        } else {
+            ""
+        }
+    )
 }
 
 #[cfg(test)]

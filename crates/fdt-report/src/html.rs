@@ -507,6 +507,43 @@ fn frac_cell(x: Option<f64>, limit: f64, fail: &str) -> String {
     }
 }
 
+/// The worst surface departure, with how many vertices are over the limit and the worst of
+/// them in its tooltip.
+fn departure_cell(c: &Checks, limit: f64, fail: &str) -> String {
+    let cell = frac_cell(c.surface_departure, limit, fail);
+    match &c.departed {
+        Some(d) if d.over > 0 && c.surface_departure.is_some_and(|v| v > limit) => {
+            let names: Vec<String> = d
+                .worst
+                .iter()
+                .map(|w| {
+                    format!(
+                        "{} {}{}",
+                        w.vertex,
+                        percent(w.departure),
+                        if w.on_border { " (border)" } else { "" }
+                    )
+                })
+                .collect();
+            cell.replacen(
+                "\">",
+                &format!(
+                    "\" title=\"{}\">",
+                    escape(&format!(
+                        "{} vertices over {}: {}",
+                        d.over,
+                        percent(d.limit),
+                        names.join(", ")
+                    ))
+                ),
+                1,
+            )
+            .replacen("</td>", &format!(" · {}</td>", d.over), 1)
+        }
+        _ => cell,
+    }
+}
+
 fn count_cell(x: Option<usize>, limit: usize, fail: &str) -> String {
     match x {
         None => "<td class=\"na\">–</td>".into(),
@@ -618,11 +655,7 @@ fn fap_table(h: &mut String, report: &Report) {
                 sev("locality")
             ),
             flips,
-            frac_cell(
-                c.surface_departure,
-                t.surface_departure,
-                sev("surface-departure")
-            ),
+            departure_cell(c, t.surface_departure, sev("surface-departure")),
             match &c.leakage {
                 None => "<td class=\"na\">–</td>".to_string(),
                 Some(l) => {

@@ -189,6 +189,10 @@ pub struct Checks {
     /// (slide FAPs), over the range ends.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub surface_departure: Option<f64>,
+    /// Which moved vertices leave the surface (slide FAPs): how many by more than the limit
+    /// the report was collected with, and the worst of them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub departed: Option<Departed>,
     /// Vertices across an opening (the other lip, the other lid) that move.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub leakage: Option<Leakage>,
@@ -206,6 +210,30 @@ pub struct FpAccuracy {
     pub off_axis: f64,
     /// Distance of the moved FP from the neutral surface / |F·FAPU| (slides).
     pub off_surface: f64,
+}
+
+/// The moved vertices of a slide FAP that leave the neutral surface, at either end of its range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Departed {
+    /// The limit they were counted against (the surface-departure threshold).
+    pub limit: f64,
+    /// How many vertices leave the surface by more than `limit` of the displacement.
+    pub over: usize,
+    /// Up to ten of those, worst first.
+    pub worst: Vec<DepartedVertex>,
+}
+
+/// One vertex that leaves the surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DepartedVertex {
+    /// `target:vertex`.
+    pub vertex: String,
+    /// Its distance from the neutral surface / the FAP's displacement, worst over the range
+    /// ends.
+    pub departure: f64,
+    /// It lies on an open border of its mesh (moved outwards, it leaves the mesh, which no
+    /// surface continues).
+    pub on_border: bool,
 }
 
 /// A count of offending vertices, with the first few named.

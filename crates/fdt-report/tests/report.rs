@@ -206,6 +206,7 @@ fn each_rule_fires_above_its_threshold_and_not_at_it() {
             error: Some(t.mirror_error),
         }),
         reach: None,
+        departed: None,
     };
     assert!(fired(at.clone()).is_empty(), "{:?}", fired(at));
     let e = Severity::Error;
@@ -420,5 +421,57 @@ fn a_lid_that_reaches_the_top_of_its_eyeball_is_judged_where_it_can_follow() {
         r.findings.iter().all(|f| f.severity != Severity::Error),
         "the small head's report passes: {:?}",
         r.findings
+    );
+}
+
+/// The departure check names the vertices that leave the surface: how many are over the limit
+/// and the worst, first, with its value; a vertex on the mesh's open border is said to be.
+#[test]
+fn the_departure_check_counts_and_names_the_vertices_over_its_limit() {
+    let r = small_report();
+    let mut slides = 0;
+    for f in r
+        .faps
+        .iter()
+        .filter(|f| f.implemented && f.kind.as_deref() == Some("slide"))
+    {
+        let (Some(worst), Some(d)) = (f.checks.surface_departure, &f.checks.departed) else {
+            panic!("FAP {}: a slide has both departure fields", f.fap);
+        };
+        slides += 1;
+        assert_eq!(d.limit, r.thresholds.surface_departure);
+        assert_eq!(d.over == 0, worst <= d.limit, "FAP {}: {d:?}", f.fap);
+        assert!(d.worst.len() == d.over.min(10), "FAP {}: {d:?}", f.fap);
+        if let Some(first) = d.worst.first() {
+            assert_eq!(first.departure, worst, "FAP {}", f.fap);
+        }
+        assert!(
+            d.worst.windows(2).all(|w| w[0].departure >= w[1].departure),
+            "FAP {}: worst first: {d:?}",
+            f.fap
+        );
+    }
+    assert!(slides > 10);
+    let c = Checks {
+        surface_departure: Some(0.5),
+        departed: Some(Departed {
+            limit: 0.01,
+            over: 3,
+            worst: vec![DepartedVertex {
+                vertex: "Skin:5".into(),
+                departure: 0.5,
+                on_border: true,
+            }],
+        }),
+        ..Checks::default()
+    };
+    let f = findings(&synthetic(c), &Gate::default());
+    assert_eq!(f.len(), 1);
+    assert!(
+        f[0].message.ends_with(
+            "; 3 vertices by more than 1.0 %, the worst Skin:5 (on the mesh's open border)"
+        ),
+        "{}",
+        f[0].message
     );
 }
