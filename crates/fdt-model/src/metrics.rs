@@ -208,6 +208,41 @@ pub fn normal_flips(
     out
 }
 
+/// The least orientation `n₀·n₁/|n₀|²` of a moved triangle outside `skip` (the triangles
+/// [`normal_flips`] looks at): 1 for a triangle that keeps its shape and facing, 0 for one
+/// squashed flat or turned edge-on, below 0 for one turned over. A FAP whose least orientation
+/// is near 0 alone leaves little room for the FAPs sent with it. `None` when nothing moved.
+pub fn least_orientation(
+    ctx: &Context,
+    before: &[Vec<DVec3>],
+    after: &[Vec<DVec3>],
+    skip: &BTreeSet<(MeshId, u32)>,
+) -> Option<f64> {
+    let mut least: Option<f64> = None;
+    for g in &ctx.meshes {
+        let (Some(b), Some(a)) = (before.get(g.id.0 as usize), after.get(g.id.0 as usize)) else {
+            continue;
+        };
+        for (t, tri) in g.triangles.iter().enumerate() {
+            if skip.contains(&(g.id, t as u32)) {
+                continue;
+            }
+            let [i, j, k] = tri.map(|v| v as usize);
+            if b[i] == a[i] && b[j] == a[j] && b[k] == a[k] {
+                continue;
+            }
+            let n0 = (b[j] - b[i]).cross(b[k] - b[i]);
+            let nn = n0.length_squared();
+            if nn == 0.0 {
+                continue;
+            }
+            let o = n0.dot((a[j] - a[i]).cross(a[k] - a[i])) / nn;
+            least = Some(least.map_or(o, |l: f64| l.min(o)));
+        }
+    }
+    least
+}
+
 /// The worst distance of a moved vertex from the neutral surface of its mesh, relative to
 /// `displacement` (the FAP's displacement F·FAPU).
 pub fn surface_departure(ctx: &Context, after: &[Vec<DVec3>], displacement: f64) -> f64 {

@@ -383,7 +383,11 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
     let moved = metrics::moved(ctx, env.eval, n, &amplitudes);
     let unit = ctx.unit(entry);
 
-    let mut flips = Flips { low: 0, high: 0 };
+    let mut flips = Flips {
+        low: 0,
+        high: 0,
+        least_orientation: None,
+    };
     let mut departure: f64 = 0.0;
     // Per vertex, its worst departure over the range ends.
     let mut departed: BTreeMap<(MeshId, u32), f64> = BTreeMap::new();
@@ -391,6 +395,9 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
         let after = metrics::deform(ctx, env.eval, &metrics::single(n, f));
         r.peak_displacement = r.peak_displacement.max(peak(env.neutral, &after));
         let k = metrics::normal_flips(ctx, env.neutral, &after, env.skip).len();
+        if let Some(o) = metrics::least_orientation(ctx, env.neutral, &after, env.skip) {
+            flips.least_orientation = Some(flips.least_orientation.map_or(o, |l| l.min(o)));
+        }
         if f < 0.0 {
             flips.low = k;
         } else {

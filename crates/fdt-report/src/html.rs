@@ -607,7 +607,13 @@ fn fap_table(h: &mut String, report: &Report) {
                 } else {
                     "good"
                 };
-                format!("<td class=\"{cls}\">{} / {}</td>", fl.low, fl.high)
+                let title = fl.least_orientation.map_or_else(String::new, |o| {
+                    format!(
+                        " title=\"least orientation {} (1: as in the neutral face, 0: squashed flat, below 0: turned over)\"",
+                        num(o)
+                    )
+                });
+                format!("<td class=\"{cls}\"{title}>{} / {}</td>", fl.low, fl.high)
             }
         };
         let mirror = match &c.mirror {

@@ -252,6 +252,11 @@ pub struct Flips {
     pub low: usize,
     /// At `range[1]`.
     pub high: usize,
+    /// The least orientation `n₀·n₁/|n₀|²` of a moved skin triangle at either end (1: as in
+    /// the neutral face, 0: squashed flat or edge-on, below 0: turned over): how much room the
+    /// FAP alone leaves for the FAPs a stream sends with it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub least_orientation: Option<f64>,
 }
 
 /// Leakage across one opening.

@@ -192,7 +192,11 @@ fn each_rule_fires_above_its_threshold_and_not_at_it() {
             count: 0,
             examples: vec![],
         }),
-        flips: Some(Flips { low: 0, high: 0 }),
+        flips: Some(Flips {
+            low: 0,
+            high: 0,
+            least_orientation: Some(0.5),
+        }),
         surface_departure: Some(t.surface_departure),
         leakage: Some(Leakage {
             opening: "mouth: upper inner lip".into(),
@@ -249,7 +253,11 @@ fn each_rule_fires_above_its_threshold_and_not_at_it() {
         ),
         (
             Checks {
-                flips: Some(Flips { low: 0, high: 1 }),
+                flips: Some(Flips {
+                    low: 0,
+                    high: 1,
+                    least_orientation: Some(-0.2),
+                }),
                 ..Checks::default()
             },
             "flips",
@@ -474,4 +482,33 @@ fn the_departure_check_counts_and_names_the_vertices_over_its_limit() {
         "{}",
         f[0].message
     );
+}
+
+/// The flips check also says how close a FAP comes to folding: the least orientation of a moved
+/// skin triangle is below 0 exactly where a triangle turns over, and every FAP that moves skin
+/// has one.
+#[test]
+fn the_least_orientation_is_below_zero_exactly_where_a_triangle_turns_over() {
+    let r = small_report();
+    let mut seen = 0;
+    for f in r.faps.iter().filter(|f| f.implemented) {
+        let Some(fl) = f.checks.flips else { continue };
+        if matches!(f.kind.as_deref(), Some("slide" | "translate" | "rotate")) {
+            let o = fl
+                .least_orientation
+                .unwrap_or_else(|| panic!("FAP {}: no least orientation", f.fap));
+            assert_eq!(o < 0.0, fl.low + fl.high > 0, "FAP {}: {fl:?}", f.fap);
+            assert!(o.is_finite() && o < 1.5, "FAP {}: {o}", f.fap);
+            seen += 1;
+        }
+    }
+    assert!(seen > 30, "{seen}");
+    // The small head's lip corners squash a triangle to about a third of its orientation.
+    let corner = r.faps[6 - 3]
+        .checks
+        .flips
+        .unwrap()
+        .least_orientation
+        .unwrap();
+    assert!(corner > 0.2 && corner < 0.5, "{corner}");
 }
