@@ -177,6 +177,33 @@ pub fn skin_openings(ctx: &Context) -> BTreeSet<(MeshId, u32)> {
         .collect()
 }
 
+/// Every triangle that moves between `before` and `after` (world positions per mesh), leaving
+/// out `skip` (mesh, triangle), with its neutral normal `n₀` and its moved normal `n₁` (both
+/// unnormalised).
+fn moved_normals<'a>(
+    ctx: &'a Context,
+    before: &'a [Vec<DVec3>],
+    after: &'a [Vec<DVec3>],
+    skip: &'a BTreeSet<(MeshId, u32)>,
+) -> impl Iterator<Item = ((MeshId, u32), DVec3, DVec3)> + 'a {
+    ctx.meshes.iter().flat_map(move |g| {
+        let pair = before.get(g.id.0 as usize).zip(after.get(g.id.0 as usize));
+        g.triangles.iter().enumerate().filter_map(move |(t, tri)| {
+            let (b, a) = pair?;
+            if skip.contains(&(g.id, t as u32)) {
+                return None;
+            }
+            let [i, j, k] = tri.map(|v| v as usize);
+            if b[i] == a[i] && b[j] == a[j] && b[k] == a[k] {
+                return None;
+            }
+            let n0 = (b[j] - b[i]).cross(b[k] - b[i]);
+            let n1 = (a[j] - a[i]).cross(a[k] - a[i]);
+            Some(((g.id, t as u32), n0, n1))
+        })
+    })
+}
+
 /// Triangles whose normal turns by more than 90° between `before` and `after` (world
 /// positions per mesh), leaving out `skip` (mesh, triangle) and triangles that do not move.
 pub fn normal_flips(
@@ -185,27 +212,10 @@ pub fn normal_flips(
     after: &[Vec<DVec3>],
     skip: &BTreeSet<(MeshId, u32)>,
 ) -> Vec<(MeshId, u32)> {
-    let mut out = Vec::new();
-    for g in &ctx.meshes {
-        let (Some(b), Some(a)) = (before.get(g.id.0 as usize), after.get(g.id.0 as usize)) else {
-            continue;
-        };
-        for (t, tri) in g.triangles.iter().enumerate() {
-            if skip.contains(&(g.id, t as u32)) {
-                continue;
-            }
-            let [i, j, k] = tri.map(|v| v as usize);
-            if b[i] == a[i] && b[j] == a[j] && b[k] == a[k] {
-                continue;
-            }
-            let n0 = (b[j] - b[i]).cross(b[k] - b[i]);
-            let n1 = (a[j] - a[i]).cross(a[k] - a[i]);
-            if n0.dot(n1) < 0.0 {
-                out.push((g.id, t as u32));
-            }
-        }
-    }
-    out
+    moved_normals(ctx, before, after, skip)
+        .filter(|(_, n0, n1)| n0.dot(*n1) < 0.0)
+        .map(|(id, _, _)| id)
+        .collect()
 }
 
 /// The least orientation `n₀·n₁/|n₀|²` of a moved triangle outside `skip` (the triangles
@@ -218,29 +228,10 @@ pub fn least_orientation(
     after: &[Vec<DVec3>],
     skip: &BTreeSet<(MeshId, u32)>,
 ) -> Option<f64> {
-    let mut least: Option<f64> = None;
-    for g in &ctx.meshes {
-        let (Some(b), Some(a)) = (before.get(g.id.0 as usize), after.get(g.id.0 as usize)) else {
-            continue;
-        };
-        for (t, tri) in g.triangles.iter().enumerate() {
-            if skip.contains(&(g.id, t as u32)) {
-                continue;
-            }
-            let [i, j, k] = tri.map(|v| v as usize);
-            if b[i] == a[i] && b[j] == a[j] && b[k] == a[k] {
-                continue;
-            }
-            let n0 = (b[j] - b[i]).cross(b[k] - b[i]);
-            let nn = n0.length_squared();
-            if nn == 0.0 {
-                continue;
-            }
-            let o = n0.dot((a[j] - a[i]).cross(a[k] - a[i])) / nn;
-            least = Some(least.map_or(o, |l: f64| l.min(o)));
-        }
-    }
-    least
+    moved_normals(ctx, before, after, skip)
+        .filter(|(_, n0, _)| n0.length_squared() > 0.0)
+        .map(|(_, n0, n1)| n0.dot(n1) / n0.length_squared())
+        .reduce(f64::min)
 }
 
 /// The worst distance of a moved vertex from the neutral surface of its mesh, relative to
