@@ -313,15 +313,18 @@ pub fn mirror_map(ctx: &Context, mesh: MeshId, tol: f64) -> Option<Vec<u32>> {
             .filter(|(d, _)| *d <= tol)
             .collect();
         let closest = near.iter().map(|c| c.0).min_by(f64::total_cmp)?;
-        let mut tied = near.iter().filter(|c| c.0 == closest).map(|c| c.1);
-        let best = match (tied.next(), tied.next()) {
-            (Some(j), None) => j,
+        let tied: Vec<u32> = near
+            .iter()
+            .filter(|c| c.0 == closest)
+            .map(|c| c.1)
+            .collect();
+        let best = match tied[..] {
+            [j] => j,
             _ => {
                 let a = around(v as u32);
                 let want = DVec3::new(-a.x, a.y, a.z);
-                near.iter()
-                    .filter(|c| c.0 == closest)
-                    .map(|c| (around(c.1).distance(want), c.1))
+                tied.iter()
+                    .map(|&j| (around(j).distance(want), j))
                     .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))?
                     .1
             }

@@ -388,7 +388,6 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
         high: 0,
         least_orientation: None,
     };
-    let mut departure: f64 = 0.0;
     // Per vertex, its worst departure over the range ends.
     let mut departed: BTreeMap<(MeshId, u32), f64> = BTreeMap::new();
     for f in ends(entry.range) {
@@ -405,7 +404,6 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
         }
         if entry.kind == MoveKind::Slide {
             for (m, v, d) in metrics::surface_departures(ctx, &after, f * unit) {
-                departure = departure.max(d);
                 let worst = departed.entry((m, v)).or_insert(d);
                 *worst = worst.max(d);
             }
@@ -413,7 +411,7 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
     }
     r.checks.flips = Some(flips);
     if entry.kind == MoveKind::Slide {
-        r.checks.surface_departure = Some(departure);
+        r.checks.surface_departure = Some(departed.values().copied().fold(0.0, f64::max));
         r.checks.departed = Some(departed_vertices(ctx, &departed, env.limit));
     }
     // A rotated FP moves along an arc: only its driven coordinate is judged, not the chord's

@@ -500,17 +500,21 @@ fn feature_points(h: &mut String, report: &Report, pics: &Pictures) {
 
 /// A table cell for a fraction judged against `limit`.
 fn frac_cell(x: Option<f64>, limit: f64, fail: &str) -> String {
+    frac_cell_with(x, limit, fail, "", "")
+}
+
+/// [`frac_cell`] with `attrs` added to the cell (a leading space) and `suffix` after the value.
+fn frac_cell_with(x: Option<f64>, limit: f64, fail: &str, attrs: &str, suffix: &str) -> String {
     match x {
         None => "<td class=\"na\">–</td>".into(),
-        Some(v) if v > limit => format!("<td class=\"{fail}\">{}</td>", percent(v)),
-        Some(v) => format!("<td class=\"good\">{}</td>", percent(v)),
+        Some(v) if v > limit => format!("<td class=\"{fail}\"{attrs}>{}{suffix}</td>", percent(v)),
+        Some(v) => format!("<td class=\"good\"{attrs}>{}{suffix}</td>", percent(v)),
     }
 }
 
 /// The worst surface departure, with how many vertices are over the limit and the worst of
 /// them in its tooltip.
 fn departure_cell(c: &Checks, limit: f64, fail: &str) -> String {
-    let cell = frac_cell(c.surface_departure, limit, fail);
     match &c.departed {
         Some(d) if d.over > 0 && c.surface_departure.is_some_and(|v| v > limit) => {
             let names: Vec<String> = d
@@ -525,22 +529,21 @@ fn departure_cell(c: &Checks, limit: f64, fail: &str) -> String {
                     )
                 })
                 .collect();
-            cell.replacen(
-                "\">",
-                &format!(
-                    "\" title=\"{}\">",
-                    escape(&format!(
-                        "{} vertices over {}: {}",
-                        d.over,
-                        percent(d.limit),
-                        names.join(", ")
-                    ))
-                ),
-                1,
+            let title = escape(&format!(
+                "{} vertices over {}: {}",
+                d.over,
+                percent(d.limit),
+                names.join(", ")
+            ));
+            frac_cell_with(
+                c.surface_departure,
+                limit,
+                fail,
+                &format!(" title=\"{title}\""),
+                &format!(" · {}", d.over),
             )
-            .replacen("</td>", &format!(" · {}</td>", d.over), 1)
         }
-        _ => cell,
+        _ => frac_cell(c.surface_departure, limit, fail),
     }
 }
 
