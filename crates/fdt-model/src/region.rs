@@ -10,7 +10,9 @@
 //!    a half-plane cut: a lip's underside may hang below its own contour in the frontal view,
 //!    and cutting it off would fold it over;
 //! 3. the excluded contours (the opposite lip or lid), whose chain vertices never belong to the
-//!    region and are never crossed;
+//!    region and are never crossed; one that closes an opening with the seam keeps out the
+//!    whole far side of the opening too ([`across`]), which is otherwise reachable around the
+//!    corners;
 //! 4. a flood fill over mesh edges from the FP through vertices that pass 1–3: a vertex that
 //!    passes the tests but is reached only across an opening, or lies on the back of the head
 //!    behind the polygon, stays out.
@@ -253,6 +255,66 @@ pub fn chain(ctx: &Context, mesh: MeshId, contour: &[FpId]) -> Option<Chain> {
     })
 }
 
+/// The vertices across an opening from `seam`: the inner vertices of `other` (the contour on
+/// the opening's far side; the corners it shares with `seam` excepted) and every vertex reached
+/// from them over mesh edges through vertices that lie strictly within both contours' x extent,
+/// frontally on the `far` side of the line halfway between the two contours, off `seam` and off
+/// the opening's sheet (which follows both contours by design).
+///
+/// This is the far lip or lid as far as the opening can tell it apart: beyond the corners the
+/// two sides are one skin (the cheek), so nothing there is across. The halfway line, not the
+/// contour, decides the side: a lip's underside may hang below its own contour in the frontal
+/// view (the MediaPipe face's upper lip does, by a third of the mouth's opening at its
+/// corners), and it is still that lip. Where the mouth is closed the two contours coincide and
+/// the line is the contour itself, which is why the side is given rather than read off the
+/// contours. Reaching a vertex only from `other` keeps out the seam side's own skin however it
+/// hangs. Empty when the chains lie on different meshes.
+pub fn across(ctx: &Context, seam: &Chain, other: &Chain, far: Side) -> BTreeSet<u32> {
+    let mut out = BTreeSet::new();
+    let Some(g) = ctx.mesh(other.mesh) else {
+        return out;
+    };
+    if seam.mesh != other.mesh {
+        return out;
+    }
+    let on_seam: BTreeSet<u32> = seam.vertices.iter().copied().collect();
+    let (a0, a1) = seam.x_span();
+    let (b0, b1) = other.x_span();
+    let (lo, hi) = (a0.max(b0), a1.min(b1));
+    let sheet = ctx.openings_of(other.mesh);
+    let far = |v: u32| -> bool {
+        let p = g.face[v as usize].truncate();
+        if !(p.x > lo && p.x < hi) || on_seam.contains(&v) || sheet.follows(v) {
+            return false;
+        }
+        match (seam.y_at(p.x, p.y), other.y_at(p.x, p.y)) {
+            (Some(ys), Some(yo)) => {
+                let mid = 0.5 * (ys + yo);
+                match far {
+                    Side::Above => p.y > mid,
+                    Side::Below => p.y < mid,
+                }
+            }
+            _ => false,
+        }
+    };
+    let mut queue: VecDeque<u32> = VecDeque::new();
+    for &v in &other.vertices {
+        if !on_seam.contains(&v) && out.insert(v) {
+            queue.push_back(v);
+        }
+    }
+    while let Some(v) = queue.pop_front() {
+        for &w in g.topology().neighbours(v) {
+            if !out.contains(&w) && far(w) {
+                out.insert(w);
+                queue.push_back(w);
+            }
+        }
+    }
+    out
+}
+
 fn missing_fp(ctx: &Context, fp: FpId) -> NotImplemented {
     match ctx.model.absent_feature_points.get(&fp) {
         Some(why) => NotImplemented::new(format!("feature point {fp} is absent: {why}")),
@@ -420,6 +482,23 @@ fn build_bounded(
         .iter()
         .flat_map(|c| c.vertices.iter().map(move |&v| (c.mesh, v)))
         .collect();
+    // An excluded contour that closes an opening with the seam (the other lip or lid) keeps
+    // out the whole far side, not only its own line: around the corners the far lip is
+    // reachable without crossing it.
+    if let Some((s, side)) = &seam {
+        let far = match side {
+            Side::Above => Side::Below,
+            Side::Below => Side::Above,
+        };
+        let ends = |c: &Chain| {
+            let mut e = [c.vertices.first().copied(), c.vertices.last().copied()];
+            e.sort();
+            e
+        };
+        for e in excluded.iter().filter(|e| ends(e) == ends(s)) {
+            blocked.extend(across(ctx, s, e, far).into_iter().map(|v| (e.mesh, v)));
+        }
+    }
     blocked.remove(&fp_vertex);
 
     let passes = |m: MeshId, v: u32| -> bool {

@@ -288,12 +288,18 @@ fn nothing_outside_the_region_moves() {
 }
 
 // MediaPipe's published lip rows (landmark numbers), corners 78/308 (inner) and 61/291 (outer)
-// left out: they belong to both lips.
+// left out: they belong to both lips; then each lip's row next to its inner contour (each of
+// those vertices is adjacent to its own lip's inner contour and not to the other's; the corners
+// 62/292 of those rows are adjacent to both). The upper row hangs below its contour in the
+// frontal view near the corners (407 at y −6.83 under 415 at −6.74), where a jaw region once
+// reached it around the corner.
 const UPPER_LIP: &[u32] = &[
-    191, 80, 81, 82, 13, 312, 311, 310, 415, 185, 40, 39, 37, 0, 267, 269, 270, 409,
+    191, 80, 81, 82, 13, 312, 311, 310, 415, 185, 40, 39, 37, 0, 267, 269, 270, 409, 183, 42, 41,
+    38, 12, 268, 271, 272, 407,
 ];
 const LOWER_LIP: &[u32] = &[
-    95, 88, 178, 87, 14, 317, 402, 318, 324, 146, 91, 181, 84, 17, 314, 405, 321, 375,
+    95, 88, 178, 87, 14, 317, 402, 318, 324, 146, 91, 181, 84, 17, 314, 405, 321, 375, 96, 89, 179,
+    86, 15, 316, 403, 319, 325,
 ];
 
 #[test]
@@ -303,7 +309,7 @@ fn lip_faps_never_move_the_other_lip() {
     let ev = Evaluator::new(&c.tables);
     let model = common::mediapipe();
     let skin = ctx.role_meshes("skin")[0];
-    let lower_faps = [5, 10, 11, 16, 18, 52, 57, 58];
+    let lower_faps = [3, 5, 10, 11, 14, 15, 16, 18, 52, 57, 58];
     let upper_faps = [4, 8, 9, 17, 51, 55, 56];
     for (faps, other, own) in [
         (&lower_faps[..], UPPER_LIP, LOWER_LIP),

@@ -11,7 +11,7 @@ use fdt_model::metrics;
 use fdt_model::region;
 use fdt_model::{Compiled, Context};
 use fdt_scene::MeshId;
-use fdt_semantics::fap_impl::{FapImpl, MoveKind, WeightFn};
+use fdt_semantics::fap_impl::{FapImpl, MoveKind, Side, WeightFn};
 use fdt_semantics::{FaceModel, FpId, FpSource};
 use fdt_table::{Evaluator, ExpressionBlend, FapValues, HIGH_LEVEL_FULL, VisemeBlend};
 use glam::DVec3;
@@ -617,13 +617,49 @@ impl Openings {
         let r_upper_side = ids(&[(3, 2)]);
         let r_lower_side = ids(&[(3, 4)]);
         let mut sides = Vec::new();
-        for (name, still, other_chain, faps) in [
-            ("mouth: upper inner lip", &upper_lip, &lower_lip, lower_side),
-            ("mouth: lower inner lip", &lower_lip, &upper_lip, upper_side),
-            ("left eye: lower lid", &l_lo, &l_up, l_upper_side),
-            ("left eye: upper lid", &l_up, &l_lo, l_lower_side),
-            ("right eye: lower lid", &r_lo, &r_up, r_upper_side),
-            ("right eye: upper lid", &r_up, &r_lo, r_lower_side),
+        for (name, still, other_chain, far, faps) in [
+            (
+                "mouth: upper inner lip",
+                &upper_lip,
+                &lower_lip,
+                Side::Above,
+                lower_side,
+            ),
+            (
+                "mouth: lower inner lip",
+                &lower_lip,
+                &upper_lip,
+                Side::Below,
+                upper_side,
+            ),
+            (
+                "left eye: lower lid",
+                &l_lo,
+                &l_up,
+                Side::Below,
+                l_upper_side,
+            ),
+            (
+                "left eye: upper lid",
+                &l_up,
+                &l_lo,
+                Side::Above,
+                l_lower_side,
+            ),
+            (
+                "right eye: lower lid",
+                &r_lo,
+                &r_up,
+                Side::Below,
+                r_upper_side,
+            ),
+            (
+                "right eye: upper lid",
+                &r_up,
+                &r_lo,
+                Side::Above,
+                r_lower_side,
+            ),
         ] {
             let mut set = BTreeSet::new();
             for &m in skin {
@@ -633,15 +669,9 @@ impl Openings {
                 ) else {
                     continue;
                 };
-                // The corners belong to both sides.
-                let shared: BTreeSet<u32> = b.vertices.iter().copied().collect();
-                let k = a.vertices.len();
-                for (i, &v) in a.vertices.iter().enumerate() {
-                    if i == 0 || i + 1 == k || shared.contains(&v) {
-                        continue;
-                    }
-                    set.insert((m, v));
-                }
+                // The far side of the opening from `b`: the contour `a` and the lip or lid
+                // beyond it; the corners belong to both sides.
+                set.extend(region::across(ctx, &b, &a, far).into_iter().map(|v| (m, v)));
             }
             if !set.is_empty() {
                 sides.push(OpeningSide {
