@@ -73,28 +73,89 @@ impl Chain {
     /// vertex as a position in the chain, the fraction `u` of the way to the next one, and the
     /// contour's y there. `None` when `x` is outside the chain's extent.
     pub fn at(&self, x: f64, near_y: f64) -> Option<(usize, f64, f64)> {
-        let mut best: Option<(usize, f64, f64)> = None;
-        for (i, w) in self.polyline.windows(2).enumerate() {
-            let (a, b) = (w[0], w[1]);
-            let (lo, hi) = if a.x <= b.x { (a, b) } else { (b, a) };
-            if x < lo.x || x > hi.x {
-                continue;
-            }
-            let (y, u) = if hi.x - lo.x > 0.0 {
-                (
-                    lo.y + (hi.y - lo.y) * (x - lo.x) / (hi.x - lo.x),
-                    (x - a.x) / (b.x - a.x),
-                )
-            } else if a.y >= b.y {
-                (a.y, 0.0)
-            } else {
-                (b.y, 1.0)
-            };
-            if best.is_none_or(|(_, _, by)| (y - near_y).abs() < (by - near_y).abs()) {
-                best = Some((i, u, y));
-            }
+        nearest_crossing(
+            (0..self.polyline.len().saturating_sub(1))
+                .filter_map(|i| self.crossing(i, x).map(|(u, y)| (i, u, y))),
+            near_y,
+        )
+    }
+
+    /// Where segment `i` (from vertex `i` to `i + 1`) passes `x`: the fraction of the way and
+    /// the y there. `None` when `x` is outside the segment's extent.
+    fn crossing(&self, i: usize, x: f64) -> Option<(f64, f64)> {
+        let (a, b) = (self.polyline[i], self.polyline[i + 1]);
+        let (lo, hi) = if a.x <= b.x { (a, b) } else { (b, a) };
+        if x < lo.x || x > hi.x {
+            return None;
         }
-        best
+        Some(if hi.x - lo.x > 0.0 {
+            (
+                (x - a.x) / (b.x - a.x),
+                lo.y + (hi.y - lo.y) * (x - lo.x) / (hi.x - lo.x),
+            )
+        } else if a.y >= b.y {
+            (0.0, a.y)
+        } else {
+            (1.0, b.y)
+        })
+    }
+}
+
+/// The crossing nearest in y to `near_y`, the first in chain order on a tie.
+fn nearest_crossing(
+    crossings: impl Iterator<Item = (usize, f64, f64)>,
+    near_y: f64,
+) -> Option<(usize, f64, f64)> {
+    let mut best: Option<(usize, f64, f64)> = None;
+    for (i, u, y) in crossings {
+        if best.is_none_or(|(bi, _, by)| {
+            let (d, bd) = ((y - near_y).abs(), (by - near_y).abs());
+            d < bd || (d == bd && i < bi)
+        }) {
+            best = Some((i, u, y));
+        }
+    }
+    best
+}
+
+/// A chain's segments ordered by their least x, for many [`Chain::y_at`] queries on a long
+/// chain: only the segments that can reach `x` are looked at, with the same answer.
+struct Crossings<'c> {
+    chain: &'c Chain,
+    /// (least x, segment), by least x.
+    by_x: Vec<(f64, usize)>,
+    /// The widest segment's x extent.
+    widest: f64,
+}
+
+impl<'c> Crossings<'c> {
+    fn new(chain: &'c Chain) -> Crossings<'c> {
+        let mut by_x: Vec<(f64, usize)> = chain
+            .polyline
+            .windows(2)
+            .enumerate()
+            .map(|(i, w)| (w[0].x.min(w[1].x), i))
+            .collect();
+        by_x.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let widest = chain
+            .polyline
+            .windows(2)
+            .map(|w| (w[1].x - w[0].x).abs())
+            .fold(0.0, f64::max);
+        Crossings {
+            chain,
+            by_x,
+            widest,
+        }
+    }
+
+    fn y_at(&self, x: f64, near_y: f64) -> Option<f64> {
+        let end = self.by_x.partition_point(|s| s.0 <= x);
+        let start = self.by_x[..end].partition_point(|s| s.0 < x - self.widest);
+        let found = self.by_x[start..end]
+            .iter()
+            .filter_map(|&(_, i)| self.chain.crossing(i, x).map(|(u, y)| (i, u, y)));
+        nearest_crossing(found, near_y).map(|(_, _, y)| y)
     }
 }
 
@@ -270,24 +331,21 @@ pub fn chain(ctx: &Context, mesh: MeshId, contour: &[FpId]) -> Option<Chain> {
 /// contours. Reaching a vertex only from `other` keeps out the seam side's own skin however it
 /// hangs. Empty when the chains lie on different meshes.
 pub fn across(ctx: &Context, seam: &Chain, other: &Chain, far: Side) -> BTreeSet<u32> {
-    let mut out = BTreeSet::new();
-    let Some(g) = ctx.mesh(other.mesh) else {
-        return out;
+    let Some(g) = ctx.mesh(other.mesh).filter(|_| seam.mesh == other.mesh) else {
+        return BTreeSet::new();
     };
-    if seam.mesh != other.mesh {
-        return out;
-    }
     let on_seam: BTreeSet<u32> = seam.vertices.iter().copied().collect();
     let (a0, a1) = seam.x_span();
     let (b0, b1) = other.x_span();
     let (lo, hi) = (a0.max(b0), a1.min(b1));
     let sheet = ctx.openings_of(other.mesh);
+    let (seam_at, other_at) = (Crossings::new(seam), Crossings::new(other));
     let far = |v: u32| -> bool {
         let p = g.face[v as usize].truncate();
         if !(p.x > lo && p.x < hi) || on_seam.contains(&v) || sheet.follows(v) {
             return false;
         }
-        match (seam.y_at(p.x, p.y), other.y_at(p.x, p.y)) {
+        match (seam_at.y_at(p.x, p.y), other_at.y_at(p.x, p.y)) {
             (Some(ys), Some(yo)) => {
                 let mid = 0.5 * (ys + yo);
                 match far {
@@ -298,21 +356,37 @@ pub fn across(ctx: &Context, seam: &Chain, other: &Chain, far: Side) -> BTreeSet
             _ => false,
         }
     };
+    // Each vertex is judged once: 0 not yet, 1 across, 2 not.
+    let mut state = vec![0u8; g.face.len()];
     let mut queue: VecDeque<u32> = VecDeque::new();
     for &v in &other.vertices {
-        if !on_seam.contains(&v) && out.insert(v) {
+        if let Some(s) = state.get_mut(v as usize)
+            && *s == 0
+            && !on_seam.contains(&v)
+        {
+            *s = 1;
             queue.push_back(v);
         }
     }
     while let Some(v) = queue.pop_front() {
         for &w in g.topology().neighbours(v) {
-            if !out.contains(&w) && far(w) {
-                out.insert(w);
-                queue.push_back(w);
+            let Some(s) = state.get_mut(w as usize) else {
+                continue;
+            };
+            if *s == 0 {
+                *s = if far(w) { 1 } else { 2 };
+                if *s == 1 {
+                    queue.push_back(w);
+                }
             }
         }
     }
-    out
+    state
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| **s == 1)
+        .map(|(v, _)| v as u32)
+        .collect()
 }
 
 fn missing_fp(ctx: &Context, fp: FpId) -> NotImplemented {
@@ -725,6 +799,38 @@ mod tests {
                     inside_polygon(&left, DVec2::new(x, y)),
                     inside_polygon(&right, DVec2::new(-x, y)),
                     "({x}, {y})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn crossings_find_what_y_at_finds() {
+        // A chain that doubles back in x, with a vertical step and a repeated segment.
+        let pts = [
+            (0.0, 0.0),
+            (1.0, 0.5),
+            (1.0, 1.0),
+            (0.5, 1.5),
+            (2.0, 1.0),
+            (3.0, -0.5),
+            (2.0, 1.0),
+            (4.0, 0.0),
+        ];
+        let chain = Chain {
+            mesh: MeshId(0),
+            fps: Vec::new(),
+            vertices: (0..pts.len() as u32).collect(),
+            polyline: pts.iter().map(|&(x, y)| DVec2::new(x, y)).collect(),
+        };
+        let idx = Crossings::new(&chain);
+        for i in -10..=50 {
+            let x = f64::from(i) * 0.1;
+            for near in [-1.0, 0.0, 0.25, 0.75, 1.0, 2.0] {
+                assert_eq!(
+                    idx.y_at(x, near).map(f64::to_bits),
+                    chain.y_at(x, near).map(f64::to_bits),
+                    "x {x} near {near}"
                 );
             }
         }
