@@ -776,6 +776,9 @@ fn guard_folds(
         // Triangles with a corner outside the group get that corner as a still member of
         // weight 0: an extra row that is not free.
         let skip = ctx.guard_openings(m);
+        // The sheets' triangles are guarded too, but only against turning over.
+        let openings = ctx.openings(m);
+        let mut sheet: Vec<bool> = Vec::new();
         let mut extra: Vec<GroupVertex> = Vec::new();
         let base = rot.group.len();
         let mut tris = Vec::new();
@@ -798,6 +801,7 @@ fn guard_folds(
                 row[v]
             });
             tris.push(idx);
+            sheet.push(openings.contains(&(t as u32)));
         }
         rot.group.extend(extra);
         free.resize(rot.group.len(), false);
@@ -819,7 +823,14 @@ fn guard_folds(
             }
         };
         let folded = census(rot);
-        limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
+        limit_rotation_weights(
+            rot,
+            &tris,
+            &free,
+            &ends,
+            crate::fold::MAX_COMPRESSION,
+            &sheet,
+        );
         // Where the limit cannot be met everywhere (a lid rolled far up its arc), the rounds
         // end between conflicting triangles, which may turn over a triangle that was not.
         // Keep their result only when no amplitude folds more than before.
@@ -833,7 +844,14 @@ fn guard_folds(
             // body: flatten such ridges, keeping the result only where it folds no more.
             let guarded: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
             flatten_ridges(rot, &tris, &free, RIDGE_ROUNDS);
-            limit_rotation_weights(rot, &tris, &free, &ends, crate::fold::MAX_COMPRESSION);
+            limit_rotation_weights(
+                rot,
+                &tris,
+                &free,
+                &ends,
+                crate::fold::MAX_COMPRESSION,
+                &sheet,
+            );
             if census(rot).iter().zip(&now).any(|(n, b)| n > b) {
                 restore(rot, &guarded);
             }
@@ -852,6 +870,15 @@ fn guard_folds(
 
 /// Rounds of [`flatten_ridges`] after the rotation fold guard.
 pub const RIDGE_ROUNDS: usize = 8;
+
+/// The compression the rotation guard lets a triangle of a sheet reach (the triangles with
+/// inner vertices that close an eye or the mouth, [`crate::opening`]): one lid closing onto
+/// the other squashes the sheet between them flat by design, and the membrane moves its inner
+/// vertices anyway; it must only not turn over. Held to the skin's limit, the sheet's triangles
+/// could not settle and the guard lowered the weights beside a lid's FP until the FP's own
+/// triangles turned (the 30k bench face, FAPs 19/20 at F = 1080: 2 triangles, least
+/// orientation −0.22; 0.44 with this limit).
+pub const SHEET_COMPRESSION: f64 = 0.95;
 
 /// Lowers every `free` group weight that stands above the mean of its neighbours (by the
 /// edges of `triangles`, group indices) to that mean, `rounds` times (Jacobi). A weight field
@@ -927,7 +954,9 @@ fn turned_over(rot: &Rotation, triangles: &[[usize; 3]], ends: &[f64]) -> usize 
 /// taken on the exact turned positions, relative to the triangle's own mean turn:
 /// `g = (R(w̄θ)·n)·n′ / |n|²`, n the neutral normal, n′ the moved one, w̄ the corners' mean
 /// weight. `g` is 1 for a triangle that turns rigidly, `1 + D·∇w` where the arc is short, and
-/// 0 where the triangle stands on edge; the guard keeps `g ≥ 1 − limit`. Violating triangles
+/// 0 where the triangle stands on edge; the guard keeps `g ≥ 1 − limit`, and
+/// `g ≥ 1 − `[`SHEET_COMPRESSION`] for the triangles `sheet` marks (by index in `triangles`;
+/// the triangles of a sheet, see there). Violating triangles
 /// move their free weights (least norm, along the gradient of `g`) onto the limit, all at once
 /// (Jacobi, so a symmetric mesh keeps symmetric weights), round after round on the recomputed
 /// positions. Returns the worst compression `1 − g` left.
@@ -937,16 +966,28 @@ pub fn limit_rotation_weights(
     free: &[bool],
     ends: &[f64],
     limit: f64,
+    sheet: &[bool],
 ) -> f64 {
     let n = rot.group.len();
     let thetas: Vec<f64> = ends.iter().map(|f| rot.law.theta(*f)).collect();
-    let tris: Vec<[usize; 3]> = triangles
+    let kept: Vec<usize> = (0..triangles.len())
+        .filter(|&i| {
+            let t = triangles[i];
+            t.iter().all(|&v| v < n) && t.iter().any(|&v| free.get(v) == Some(&true))
+        })
+        .collect();
+    let tris: Vec<[usize; 3]> = kept.iter().map(|&i| triangles[i]).collect();
+    let limits: Vec<f64> = kept
         .iter()
-        .copied()
-        .filter(|t| t.iter().all(|&v| v < n) && t.iter().any(|&v| free.get(v) == Some(&true)))
+        .map(|&i| {
+            if sheet.get(i) == Some(&true) {
+                SHEET_COMPRESSION
+            } else {
+                limit
+            }
+        })
         .collect();
     let neutral: Vec<[DVec3; 3]> = tris.iter().map(|t| t.map(|v| rot.group[v].world)).collect();
-    let target = 1.0 - limit * 0.98;
     let (origin, axis) = (rot.origin, rot.axis);
     let mut weights: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
     crate::projection::run(
@@ -957,6 +998,8 @@ pub fn limit_rotation_weights(
         |i, w, pushes| {
             let t = &tris[i];
             let w = t.map(|v| w[v]);
+            let limit = limits[i];
+            let target = 1.0 - limit * 0.98;
             let mut verdict = Verdict::default();
             for &theta in &thetas {
                 let Some((g, s)) = turned_orientation(origin, axis, neutral[i], w, theta) else {
@@ -1075,7 +1118,7 @@ mod tests {
         let ends = [200.0];
         assert!(turned_over(&rot, &tris, &ends) > 0);
         let free: Vec<bool> = rot.group.iter().map(|g| g.world.y < 0.0).collect();
-        let left = limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35);
+        let left = limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35, &[]);
         assert!(left <= 0.35 + 1e-6, "{left}");
         assert_eq!(turned_over(&rot, &tris, &ends), 0);
         for g in &rot.group {
@@ -1091,6 +1134,41 @@ mod tests {
                 .filter(|g| g.world.y < -0.99)
                 .all(|g| g.weight < 0.05)
         );
+    }
+
+    #[test]
+    fn a_sheets_triangles_may_be_squashed_but_not_turned() {
+        let (group, tris) = strip();
+        let origin = DVec3::new(0.0, 0.0, -1.0);
+        let law = AngleLaw::new(origin, DVec3::X, DVec3::ZERO, -DVec3::Y, 0.001).unwrap();
+        let mut rot = Rotation {
+            origin,
+            axis: DVec3::X,
+            law,
+            group,
+        };
+        let ends = [200.0];
+        let free: Vec<bool> = rot.group.iter().map(|g| g.world.y < 0.0).collect();
+        // The band under the FP row is a sheet.
+        let sheet: Vec<bool> = (0..tris.len()).map(|i| i < 2).collect();
+        limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35, &sheet);
+        assert_eq!(turned_over(&rot, &tris, &ends), 0);
+        let theta = rot.law.theta(ends[0]);
+        let compression = |t: &[usize; 3]| {
+            let p0 = t.map(|v| rot.group[v].world);
+            let w = t.map(|v| rot.group[v].weight);
+            1.0 - turned_orientation(origin, DVec3::X, p0, w, theta)
+                .unwrap()
+                .0
+        };
+        let squashed = compression(&tris[0]).max(compression(&tris[1]));
+        assert!(
+            squashed > 0.35 && squashed <= SHEET_COMPRESSION + 1e-6,
+            "the sheet is squashed past the skin's limit, within its own: {squashed}"
+        );
+        for t in &tris[2..] {
+            assert!(compression(t) <= 0.35 + 1e-6, "{}", compression(t));
+        }
     }
 
     #[test]
