@@ -822,15 +822,18 @@ fn guard_folds(
                 g.weight = *w;
             }
         };
+        let guard = |rot: &mut Rotation| {
+            limit_rotation_weights(
+                rot,
+                &tris,
+                &free,
+                &ends,
+                crate::fold::MAX_COMPRESSION,
+                &sheet,
+            )
+        };
         let folded = census(rot);
-        limit_rotation_weights(
-            rot,
-            &tris,
-            &free,
-            &ends,
-            crate::fold::MAX_COMPRESSION,
-            &sheet,
-        );
+        guard(rot);
         // Where the limit cannot be met everywhere (a lid rolled far up its arc), the rounds
         // end between conflicting triangles, which may turn over a triangle that was not.
         // Keep their result only when no amplitude folds more than before.
@@ -844,14 +847,7 @@ fn guard_folds(
             // body: flatten such ridges, keeping the result only where it folds no more.
             let guarded: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
             flatten_ridges(rot, &tris, &free, RIDGE_ROUNDS);
-            limit_rotation_weights(
-                rot,
-                &tris,
-                &free,
-                &ends,
-                crate::fold::MAX_COMPRESSION,
-                &sheet,
-            );
+            guard(rot);
             if census(rot).iter().zip(&now).any(|(n, b)| n > b) {
                 restore(rot, &guarded);
             }
@@ -1103,21 +1099,28 @@ mod tests {
         (group, tris)
     }
 
-    #[test]
-    fn the_rotation_guard_unfolds_a_steep_falloff_and_keeps_the_fp() {
+    /// [`strip`] turning about the x axis through (0, 0, −1), and which of its vertices may
+    /// change weight (all but the FP row).
+    fn turning_strip() -> (Rotation, Vec<[usize; 3]>, Vec<bool>) {
         let (group, tris) = strip();
         let origin = DVec3::new(0.0, 0.0, -1.0);
         let law = AngleLaw::new(origin, DVec3::X, DVec3::ZERO, -DVec3::Y, 0.001).unwrap();
-        let mut rot = Rotation {
+        let free: Vec<bool> = group.iter().map(|g| g.world.y < 0.0).collect();
+        let rot = Rotation {
             origin,
             axis: DVec3::X,
             law,
             group,
         };
+        (rot, tris, free)
+    }
+
+    #[test]
+    fn the_rotation_guard_unfolds_a_steep_falloff_and_keeps_the_fp() {
+        let (mut rot, tris, free) = turning_strip();
         // The FP row moves 0.2 down at F = 200, four rows past the still ones.
         let ends = [200.0];
         assert!(turned_over(&rot, &tris, &ends) > 0);
-        let free: Vec<bool> = rot.group.iter().map(|g| g.world.y < 0.0).collect();
         let left = limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35, &[]);
         assert!(left <= 0.35 + 1e-6, "{left}");
         assert_eq!(turned_over(&rot, &tris, &ends), 0);
@@ -1138,17 +1141,8 @@ mod tests {
 
     #[test]
     fn a_sheets_triangles_may_be_squashed_but_not_turned() {
-        let (group, tris) = strip();
-        let origin = DVec3::new(0.0, 0.0, -1.0);
-        let law = AngleLaw::new(origin, DVec3::X, DVec3::ZERO, -DVec3::Y, 0.001).unwrap();
-        let mut rot = Rotation {
-            origin,
-            axis: DVec3::X,
-            law,
-            group,
-        };
+        let (mut rot, tris, free) = turning_strip();
         let ends = [200.0];
-        let free: Vec<bool> = rot.group.iter().map(|g| g.world.y < 0.0).collect();
         // The band under the FP row is a sheet.
         let sheet: Vec<bool> = (0..tris.len()).map(|i| i < 2).collect();
         limit_rotation_weights(&mut rot, &tris, &free, &ends, 0.35, &sheet);
@@ -1157,7 +1151,7 @@ mod tests {
         let compression = |t: &[usize; 3]| {
             let p0 = t.map(|v| rot.group[v].world);
             let w = t.map(|v| rot.group[v].weight);
-            1.0 - turned_orientation(origin, DVec3::X, p0, w, theta)
+            1.0 - turned_orientation(rot.origin, rot.axis, p0, w, theta)
                 .unwrap()
                 .0
         };
