@@ -2,14 +2,16 @@
 //! into 9 (4 096 vertices, the benchmarks' 5k face; same surface, feature points and frame).
 //!
 //! Known defect, pinned: the bar holds on the shipped 468-vertex meshes (`fdt-model`'s
-//! `fold_bar` test) but not here, where 3 FAPs turn 2–6 skin triangles at a range end. The folds
-//! sit where a region's edge meets small triangles (the jaw at the mouth corner, the outer
-//! brow's end). Each FAP may fold at most what it folds now, so a regression fails; an
-//! improvement shows in the message. (Until the sheets that close this face's mouth and eyes
-//! were found as openings, their triangles counted as skin: 14 FAPs folded then. The inner
-//! corner stretches 6/7 folded 7 each until the regions of FPs in a recess followed their FP by
-//! weight, and the outer ones 53/54 8 each until a region whose guarded paths on the skin still
-//! fold follows its FP by weight when that folds less: `fdt_model::slide`.)
+//! `fold_bar` test) but not here, where the outer brows 35/36 turn 6 skin triangles each at a
+//! range end, at the brow's outer end on the side of the head (FP 4.5 lies 0.15 inside its
+//! region's outer bound and travels 1.87 up or down). Each FAP may fold at most what it folds
+//! now, so a regression fails; an improvement shows in the message. (Until the sheets that
+//! close this face's mouth and eyes were found as openings, their triangles counted as skin: 14
+//! FAPs folded then. The inner corner stretches 6/7 folded 7 each until the regions of FPs in a
+//! recess followed their FP by weight, the outer ones 53/54 8 each until a region whose guarded
+//! paths on the skin still fold follows its FP by weight when that folds less:
+//! `fdt_model::slide`; and the jaw 3 folded 2 at the mouth corner until its region stopped
+//! reaching the upper lip round the corner: `fdt_model::region::across`.)
 
 use fdt_bench::face::{BaseFace, BenchFace};
 use fdt_model::metrics::{self, single};
@@ -29,8 +31,8 @@ fn face_5k() -> &'static (BenchFace, Compiled) {
 
 /// Triangles turned over at the two range ends together, per FAP, on the 5k face today (the
 /// outer brows 35/36 turned 8 each before their on-surface blend stepped only where it tilts
-/// no triangle further).
-const KNOWN: &[(u8, usize)] = &[(3, 2), (35, 6), (36, 6)];
+/// no triangle further; the jaw 3 turned 2 before its region kept out the upper lip).
+const KNOWN: &[(u8, usize)] = &[(35, 6), (36, 6)];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
@@ -210,8 +212,10 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
 /// (joy, anger, fear). Known defect, pinned like the range ends above: the shipped models and
 /// the small head fold none (`fdt-cli`'s play test). Before the regions of FPs in a recess, and
 /// regions whose guarded paths on the skin still fold, followed their FP by weight, `fdt-build
-/// play` counted 125, 48 and 1321 (every triangle; it counts 14, 14 and 1055 now).
-const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 14), ("anger", 14), ("fear", 1048)];
+/// play` counted 125, 48 and 1321 (every triangle), and 14, 14 and 1055 until the jaw's and
+/// lower lip's regions kept out the upper lip's first row round the mouth corners; it counts
+/// 0, 0 and 179 now, this test (skin only, the metrics' deformation) 0, 0 and 188.
+const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 188)];
 
 #[test]
 fn the_xface_streams_on_the_5k_face_fold_at_most_the_known_triangles() {
