@@ -325,8 +325,8 @@ pub fn chain(ctx: &Context, mesh: MeshId, contour: &[FpId]) -> Option<Chain> {
 /// This is the far lip or lid as far as the opening can tell it apart: beyond the corners the
 /// two sides are one skin (the cheek), so nothing there is across. The halfway line, not the
 /// contour, decides the side: a lip's underside may hang below its own contour in the frontal
-/// view (the MediaPipe face's upper lip does, by a third of the mouth's opening at its
-/// corners), and it is still that lip. Where the mouth is closed the two contours coincide and
+/// view (the MediaPipe face's upper lip does near its corners, by a sixth of the mouth's
+/// opening there), and it is still that lip. Where the mouth is closed the two contours coincide and
 /// the line is the contour itself, which is why the side is given rather than read off the
 /// contours. Reaching a vertex only from `other` keeps out the seam side's own skin however it
 /// hangs. Empty when the chains lie on different meshes.

@@ -291,8 +291,8 @@ fn nothing_outside_the_region_moves() {
 // left out: they belong to both lips; then each lip's row next to its inner contour (each of
 // those vertices is adjacent to its own lip's inner contour and not to the other's; the corners
 // 62/292 of those rows are adjacent to both). The upper row hangs below its contour in the
-// frontal view near the corners (407 at y −6.83 under 415 at −6.74), where a jaw region once
-// reached it around the corner.
+// frontal view near the corners (407 at y −6.83, its contour −6.80 at the same x), where a jaw
+// region once reached it around the corner.
 const UPPER_LIP: &[u32] = &[
     191, 80, 81, 82, 13, 312, 311, 310, 415, 185, 40, 39, 37, 0, 267, 269, 270, 409, 183, 42, 41,
     38, 12, 268, 271, 272, 407,
