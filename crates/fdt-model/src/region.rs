@@ -340,7 +340,7 @@ pub fn across(ctx: &Context, seam: &Chain, other: &Chain, far: Side) -> BTreeSet
     let (lo, hi) = (a0.max(b0), a1.min(b1));
     let sheet = ctx.openings_of(other.mesh);
     let (seam_at, other_at) = (Crossings::new(seam), Crossings::new(other));
-    let far = |v: u32| -> bool {
+    let is_far = |v: u32| -> bool {
         let p = g.face[v as usize].truncate();
         if !(p.x > lo && p.x < hi) || on_seam.contains(&v) || sheet.follows(v) {
             return false;
@@ -374,7 +374,7 @@ pub fn across(ctx: &Context, seam: &Chain, other: &Chain, far: Side) -> BTreeSet
                 continue;
             };
             if *s == 0 {
-                *s = if far(w) { 1 } else { 2 };
+                *s = if is_far(w) { 1 } else { 2 };
                 if *s == 1 {
                     queue.push_back(w);
                 }
@@ -560,10 +560,7 @@ fn build_bounded(
     // out the whole far side, not only its own line: around the corners the far lip is
     // reachable without crossing it.
     if let Some((s, side)) = &seam {
-        let far = match side {
-            Side::Above => Side::Below,
-            Side::Below => Side::Above,
-        };
+        let far = side.opposite();
         let ends = |c: &Chain| {
             let mut e = [c.vertices.first().copied(), c.vertices.last().copied()];
             e.sort();

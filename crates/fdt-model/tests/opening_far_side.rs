@@ -125,5 +125,6 @@ fn reference_head_lid_regions_keep_out_the_other_lids_lining() {
 #[test]
 fn small_head_regions_keep_out_the_far_side() {
     let model = common::small_head();
-    check(&model, "small-head", &all_faps());
+    let checked = check(&model, "small-head", &all_faps());
+    assert!(checked > 0, "no first-row vertex was checked");
 }

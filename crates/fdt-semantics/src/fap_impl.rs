@@ -239,6 +239,16 @@ pub enum Side {
     Below,
 }
 
+impl Side {
+    /// The other side.
+    pub fn opposite(self) -> Side {
+        match self {
+            Side::Above => Side::Below,
+            Side::Below => Side::Above,
+        }
+    }
+}
+
 /// A region of the skin bounded by FP ids.
 ///
 /// A vertex belongs to the region when (1) its frontal projection (face x, y) lies inside the
