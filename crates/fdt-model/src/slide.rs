@@ -417,16 +417,17 @@ fn localise(
 /// The slides whose fold guard blends along the neutral surface (see
 /// [`fold::blend_on_surface`]) rather than off it, towards the FP's depth change by weight,
 /// and whose last check puts the paths it scales back on the surface ([`fold::unfold_paths`]
-/// with the projection): the outer and middle brows, whose skin is one open sheet. The blend
-/// takes a step only where it leaves the vertex's triangles no more tilted. The inner brows
-/// (31, 32) keep the off-surface blend: on the skin it moves them onto the lid's fold, where
-/// the 5k bench face then folds four triangles at −400 (the anger expression turned two on the
-/// shipped models before the step rule). On the lips the nearest surface point lies on the
+/// with the projection): the brows, whose skin is one open sheet. The blend takes a step only
+/// where it leaves the vertex's triangles no more tilted; with that rule the inner brows
+/// (31, 32) leave the skin by 6.5 % of their displacement on the shipped models, not 31 % as
+/// with the off-surface blend, and fold nothing on them or the bench faces, at the range ends,
+/// in the expressions or over the Xface streams (before the rule, on the skin they moved onto
+/// the lid's fold, where the 5k bench face folded four triangles at −400). On the lips the nearest surface point lies on the
 /// other lip or the lip's underside, so visemes fold more, and a step rule there lets combined
 /// lip FAPs fold (measured with a first form of the rule: the Xface streams folded 967 / 161 /
 /// 1451 triangle-frames on the reference head, against 0 / 0 / 187): they keep the off-surface
 /// blend, which takes every step.
-pub const ON_SURFACE_BLEND: &[u8] = &[33, 34, 35, 36];
+pub const ON_SURFACE_BLEND: &[u8] = &[31, 32, 33, 34, 35, 36];
 
 /// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a
 /// lip, the side of the nose): frontal localisation there is ill-conditioned (z changes much
