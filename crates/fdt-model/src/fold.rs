@@ -183,7 +183,9 @@ pub fn blend_until_unfolded(
     safe: &[Vec<DVec3>],
     skip: &BTreeSet<u32>,
 ) -> usize {
-    blend_on_surface(positions, triangles, ids, fixed, paths, safe, skip, None)
+    blend_on_surface(
+        positions, triangles, ids, fixed, paths, safe, skip, None, true,
+    )
 }
 
 /// Whether triangle `t`'s normal at some border `k < borders` turns from its neutral normal
@@ -317,8 +319,9 @@ fn row_tilt(
 /// With `project` (`project(row, displacement)` returns the displacement of `ids[row]` moved
 /// to the nearest point of the neutral surface) a vertex blends in two stages, λ ∈ [0, 2]:
 /// up to 1 towards its fallback projected onto the surface (it slides along the skin), and
-/// beyond 1, only where the projected fallback still turns a triangle, off the surface towards
-/// the fallback itself. Each step is taken only where it leaves the vertex's own triangles no
+/// beyond 1, only where the projected fallback still turns a triangle and `may_leave` allows
+/// it, off the surface towards the fallback itself (without it, what still turns is left to
+/// [`unfold_paths`]). Each step is taken only where it leaves the vertex's own triangles no
 /// more tilted (on a curved sheet a step towards the fallback can tilt them further: it would
 /// leave the skin for nothing). Vertices of a triangle that stays turned over even there go
 /// back to the surface: leaving it bought nothing. Without `project` this is
@@ -334,9 +337,14 @@ pub fn blend_on_surface(
     safe: &[Vec<DVec3>],
     skip: &BTreeSet<u32>,
     project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
+    may_leave: bool,
 ) -> usize {
     let has_projection = project.is_some();
-    let top = if has_projection { 2.0 } else { 1.0 };
+    let top = if has_projection && may_leave {
+        2.0
+    } else {
+        1.0
+    };
     let surface = project;
     let project = |r: usize, d: DVec3| project.map_or(d, |p| p(r, d));
     let n = positions.len();
@@ -1119,6 +1127,43 @@ pub fn turned_over_by_paths(
         .count()
 }
 
+/// The least cosine between a triangle's neutral normal and its normal moved by `paths` (as
+/// in [`turned_over_by_paths`]) over the triangles with a moved corner, outside `skip`, and
+/// every sample: how near the group comes to a fold (1 when nothing tilts). [`MIN_NORMAL_COSINE`]
+/// is the margin the blend keeps for combined FAPs.
+pub fn least_cosine_by_paths(
+    positions: &[DVec3],
+    triangles: &[[u32; 3]],
+    ids: &[u32],
+    paths: &[Vec<DVec3>],
+    skip: &BTreeSet<u32>,
+) -> f64 {
+    let n = positions.len();
+    let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
+    let row = rows(ids, n);
+    let mut least = 1.0f64;
+    for (t, tri) in triangles.iter().enumerate() {
+        let tri = tri.map(|v| v as usize);
+        if !tri.iter().all(|&v| v < n)
+            || tri.iter().all(|&v| row[v] == usize::MAX)
+            || skip.contains(&(t as u32))
+        {
+            continue;
+        }
+        let p0 = tri.map(|v| positions[v]);
+        let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
+        let l0 = n0.length();
+        let path = tri.map(|v| paths.get(row[v]).map_or(&[][..], Vec::as_slice));
+        for k in 0..samples {
+            let u = path.map(|p| p.get(k).copied().unwrap_or(DVec3::ZERO));
+            if u.iter().any(|d| *d != DVec3::ZERO) {
+                least = least.min(cosine_to(n0, l0, std::array::from_fn(|c| p0[c] + u[c])));
+            }
+        }
+    }
+    least
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1274,7 +1319,17 @@ mod tests {
         let flat = |_: usize, v: DVec3| v.with_z(0.0);
         let mut off = paths.clone();
         let none = BTreeSet::new();
-        let n = blend_on_surface(&p, &t, &ids, &fixed, &mut paths, &safe, &none, Some(&flat));
+        let n = blend_on_surface(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut paths,
+            &safe,
+            &none,
+            Some(&flat),
+            true,
+        );
         assert!(n >= 2, "{n}");
         let moved =
             |paths: &[Vec<DVec3>]| -> Vec<f64> { paths.iter().map(|p| p[1].x / d.x).collect() };
@@ -1318,6 +1373,7 @@ mod tests {
             &safe,
             &none,
             Some(&anywhere),
+            true,
         );
         assert_eq!(paths, start);
         blend_until_unfolded(&p, &t, &ids, &fixed, &mut paths, &safe, &none);
@@ -1403,10 +1459,55 @@ mod tests {
                 .unwrap_or(v)
         };
         let none = BTreeSet::new();
-        blend_on_surface(&p, &t, &ids, &fixed, &mut paths, &safe, &none, Some(&stuck));
-        let moved: Vec<f64> = paths.iter().map(|p| p[1].x / d.x).collect();
-        assert_eq!(flips(&p, &t, &moved, d), 0);
+        // Told to stay on the surface, the blend keeps the stuck places and leaves the fold
+        // to the last check (`unfold_paths`).
+        let mut on_skin = paths.clone();
+        blend_on_surface(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut on_skin,
+            &safe,
+            &none,
+            Some(&stuck),
+            false,
+        );
+        assert_eq!(on_skin, original);
+        let lifted = |paths: &[Vec<DVec3>]| paths.iter().map(|p| p[1].x / d.x).collect::<Vec<_>>();
+        assert!(flips(&p, &t, &lifted(&on_skin), d) > 0);
+        blend_on_surface(
+            &p,
+            &t,
+            &ids,
+            &fixed,
+            &mut paths,
+            &safe,
+            &none,
+            Some(&stuck),
+            true,
+        );
+        assert_eq!(flips(&p, &t, &lifted(&paths), d), 0);
         assert_ne!(paths[1], original[1], "the vertex left its stuck place");
+    }
+
+    #[test]
+    fn least_cosine_is_one_when_nothing_tilts_and_negative_for_a_fold() {
+        let (p, t) = strip(5);
+        let ids: Vec<u32> = (0..p.len() as u32).collect();
+        let none = BTreeSet::new();
+        let still = vec![vec![DVec3::ZERO, DVec3::X * 0.1]; p.len()];
+        // A common translation tilts nothing.
+        assert_eq!(least_cosine_by_paths(&p, &t, &ids, &still, &none), 1.0);
+        let mut folded = vec![vec![DVec3::ZERO; 2]; p.len()];
+        folded[1][1] = DVec3::new(0.9, 0.0, 0.0);
+        folded[6][1] = DVec3::new(0.9, 0.0, 0.0);
+        let c = least_cosine_by_paths(&p, &t, &ids, &folded, &none);
+        assert!(c < 0.0, "{c}");
+        assert_eq!(
+            turned_over_by_paths(&p, &t, &ids, &folded, &none) > 0,
+            c <= 0.0
+        );
     }
 
     #[test]

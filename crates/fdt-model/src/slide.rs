@@ -15,7 +15,9 @@
 //! towards following the FP's own depth change by their weight (see [`crate::fold`]); for the
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
 //! skin, steps only where it tilts no triangle further, and leaves the skin only where the
-//! projected blend still turns a triangle. Where the FP's path has a cliff in depth (the step
+//! projected blend still turns a triangle; a blend that never leaves the skin (the last check
+//! then scales its paths on the skin) is kept instead where it turns fewer triangles, or as
+//! few, tilts none nearer the fold and departs less. Where the FP's path has a cliff in depth (the step
 //! off the lip line onto the lip's front), a second fallback follows its depth limited to
 //! [`MAX_SLOPE`], kept when it turns no more triangles and leaves the skin less
 //! ([`limited_depths`]). A last check ([`fold::unfold_paths`]) scales single vertices' paths
@@ -837,8 +839,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let on_surface = ON_SURFACE_BLEND
             .contains(&fap)
             .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3);
-        // Blends towards the fallback of `depths`; returns the vertices changed.
-        let blend = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64]| -> usize {
+        // Blends towards the fallback of `depths` (off the skin where `may_leave`, for the
+        // FAPs that blend along it); returns the vertices changed.
+        let blend = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64], may_leave: bool| -> usize {
             let safe = fallback(depths);
             fold::blend_on_surface(
                 &g.face,
@@ -849,6 +852,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 &safe,
                 skip,
                 on_surface,
+                may_leave,
             )
         };
         let unfold = |paths: &mut Vec<Vec<DVec3>>| {
@@ -866,12 +870,18 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.
         let steady = (steady_z != exact_z).then(|| surface_paths.clone());
-        let changed = blend(&mut surface_paths, &exact_z);
+        // For the FAPs that blend along the skin, the paths that never leave it (what the
+        // blend cannot unfold there is scaled by `unfold_paths`, back on the skin) are tried
+        // from the same surface paths.
+        let skin_only = on_surface.is_some().then(|| surface_paths.clone());
+        let fp_move: Vec<f64> = borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
+        let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
+        let changed = blend(&mut surface_paths, &exact_z, true);
         // Vertices blended, and the triangles the chosen paths still turn over (as
         // `unfold_paths` counted them).
         let (blended, on_skin) = match steady {
             Some(mut steady) => {
-                let c2 = blend(&mut steady, &steady_z);
+                let c2 = blend(&mut steady, &steady_z, true);
                 if same_bits(&steady, &surface_paths) {
                     // Both blends came to the same paths, so unfolding them gives the same
                     // paths too, which turn no more triangles and depart no further: the
@@ -886,9 +896,6 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     let (c2, t2) = (c2 + left.changed, left.turned);
                     // It keeps the region on the skin; it is kept when it turns no more
                     // triangles.
-                    let fp_move: Vec<f64> =
-                        borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
-                    let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
                     if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
                         surface_paths = steady;
                         (c2, t2)
@@ -901,6 +908,29 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 let left = unfold(&mut surface_paths);
                 (changed + left.changed, left.turned)
             }
+        };
+        // The paths on the skin alone are kept when they turn fewer triangles, or as few and
+        // leave the skin less: on the MediaPipe face the outer brows' vertex at the hairline
+        // (332, 103) then stays on the border edge, within 0.74 % of the displacement, not 21 %.
+        let (blended, on_skin) = match skin_only {
+            Some(mut alt) => {
+                let c = blend(&mut alt, &exact_z, false);
+                let left = unfold(&mut alt);
+                let tilt = |paths: &[Vec<DVec3>]| {
+                    fold::least_cosine_by_paths(&g.face, &g.triangles, &ids, paths, skip)
+                };
+                if left.turned < on_skin
+                    || (left.turned == on_skin
+                        && tilt(&alt) >= tilt(&surface_paths).min(fold::MIN_NORMAL_COSINE)
+                        && departs(&alt) < departs(&surface_paths))
+                {
+                    surface_paths = alt;
+                    (c + left.changed, left.turned)
+                } else {
+                    (blended, on_skin)
+                }
+            }
+            None => (blended, on_skin),
         };
         unfolded += blended;
         // The last resort: where the guarded paths on the skin still turn triangles over, the

@@ -79,7 +79,9 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// brows (31–36) blend along the skin first (`slide::ON_SURFACE_BLEND`), step only where
 /// that tilts no triangle further (33/34 were 0.16 before that rule, now within the bar; 31/32
 /// 0.3601 with the off-skin blend, 0.0961 with it) and leave it only where that still turns a
-/// triangle; the lips still blend off it. Where the FP's own path steps off the lip line onto the lip's front
+/// triangle and staying on it, with the last check's scaling, would tilt a triangle further
+/// (35/36 were 0.22, their vertex at the hairline moved past the border; now within the
+/// bar); the lips still blend off it. Where the FP's own path steps off the lip line onto the lip's front
 /// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
 /// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63. The outer lip FAPs'
 /// weights fall towards the inner contour (`reach = false` on their seams): 51 was 0.95,
@@ -108,8 +110,6 @@ const DEPARTURE_BOUND: &[(u8, f64)] = &[
     (13, 1.0),
     (31, 0.097),
     (32, 0.097),
-    (35, 0.22),
-    (36, 0.22),
     (51, 0.56),
     (52, 0.14),
     (53, 0.99),
