@@ -186,6 +186,7 @@ pub fn blend_until_unfolded(
     blend_on_surface(
         positions, triangles, ids, fixed, paths, safe, skip, None, true,
     )
+    .changed
 }
 
 /// Whether triangle `t`'s normal at some border `k < borders` turns from its neutral normal
@@ -326,7 +327,7 @@ fn row_tilt(
 /// leave the skin for nothing). Vertices of a triangle that stays turned over even there go
 /// back to the surface: leaving it bought nothing. Without `project` this is
 /// [`blend_until_unfolded`], which takes every step.
-/// Returns how many vertices were blended.
+/// Returns how many vertices were blended and how many of them left the surface.
 #[allow(clippy::too_many_arguments)]
 pub fn blend_on_surface(
     positions: &[DVec3],
@@ -338,7 +339,7 @@ pub fn blend_on_surface(
     skip: &BTreeSet<u32>,
     project: Option<&dyn Fn(usize, DVec3) -> DVec3>,
     may_leave: bool,
-) -> usize {
+) -> Blended {
     let has_projection = project.is_some();
     let top = if has_projection && may_leave {
         2.0
@@ -482,7 +483,26 @@ pub fn blend_on_surface(
             lambda[r] = 1.0;
         }
     }
-    lambda.iter().filter(|l| **l > 0.0).count()
+    let changed = lambda.iter().filter(|l| **l > 0.0).count();
+    Blended {
+        changed,
+        // Without a projection every step is off the surface.
+        left_surface: if has_projection {
+            lambda.iter().filter(|l| **l > 1.0).count()
+        } else {
+            changed
+        },
+    }
+}
+
+/// What [`blend_on_surface`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Blended {
+    /// Vertices blended (any step).
+    pub changed: usize,
+    /// Of those, the vertices that left the surface: blended past their projected fallback,
+    /// or, without a projection, all of them.
+    pub left_surface: usize,
 }
 
 /// The least orientation `n·n′/|n|²` [`unfold_paths`] leaves a triangle: clear of the fold.
@@ -1462,7 +1482,7 @@ mod tests {
         // Told to stay on the surface, the blend keeps the stuck places and leaves the fold
         // to the last check (`unfold_paths`).
         let mut on_skin = paths.clone();
-        blend_on_surface(
+        let stayed = blend_on_surface(
             &p,
             &t,
             &ids,
@@ -1474,9 +1494,10 @@ mod tests {
             false,
         );
         assert_eq!(on_skin, original);
+        assert_eq!(stayed.left_surface, 0);
         let lifted = |paths: &[Vec<DVec3>]| paths.iter().map(|p| p[1].x / d.x).collect::<Vec<_>>();
         assert!(flips(&p, &t, &lifted(&on_skin), d) > 0);
-        blend_on_surface(
+        let left = blend_on_surface(
             &p,
             &t,
             &ids,
@@ -1488,6 +1509,7 @@ mod tests {
             true,
         );
         assert_eq!(flips(&p, &t, &lifted(&paths), d), 0);
+        assert!(left.left_surface > 0 && left.left_surface <= left.changed);
         assert_ne!(paths[1], original[1], "the vertex left its stuck place");
     }
 

@@ -428,7 +428,9 @@ fn localise(
 /// other lip or the lip's underside, so visemes fold more, and a step rule there lets combined
 /// lip FAPs fold (measured with a first form of the rule: the Xface streams folded 967 / 161 /
 /// 1451 triangle-frames on the reference head, against 0 / 0 / 187): they keep the off-surface
-/// blend, which takes every step.
+/// blend, which takes every step. Trying the skin-only blend as well for every slide but the
+/// lip bands' extended tables took MediaPipe's 55/56 from 0.77 to 0.15 of the displacement off
+/// the skin, but the 30k face's compile from 14.8 to 40.8 s: not kept.
 pub const ON_SURFACE_BLEND: &[u8] = &[31, 32, 33, 34, 35, 36];
 
 /// Below this |n·z| a facet or a vertex's surface faces sideways or down (the underside of a
@@ -839,9 +841,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let on_surface = ON_SURFACE_BLEND
             .contains(&fap)
             .then_some(&project as &dyn Fn(usize, DVec3) -> DVec3);
-        // Blends towards the fallback of `depths` (off the skin where `may_leave`, for the
-        // FAPs that blend along it); returns the vertices changed.
-        let blend = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64], may_leave: bool| -> usize {
+        // Blends towards the fallback of `depths` (off the skin only where `may_leave`, for
+        // the FAPs that blend along it).
+        let blend = |paths: &mut Vec<Vec<DVec3>>, depths: &[f64], may_leave: bool| {
             let safe = fallback(depths);
             fold::blend_on_surface(
                 &g.face,
@@ -870,59 +872,67 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // Where the FP's path has a cliff (the step from the lip line onto the lip's front),
         // the steady fallback is tried from the same surface paths: only there they are copied.
         let steady = (steady_z != exact_z).then(|| surface_paths.clone());
-        // For the FAPs that blend along the skin, the paths that never leave it (what the
-        // blend cannot unfold there is scaled by `unfold_paths`, back on the skin) are tried
-        // from the same surface paths.
+        // For the FAPs that blend along the skin, a blend that never leaves it (what it cannot
+        // unfold there is scaled by `unfold_paths`, back on the skin) is tried from the same
+        // surface paths, where the first blend left it.
         let skin_only = on_surface.is_some().then(|| surface_paths.clone());
         let fp_move: Vec<f64> = borders.iter().map(|b| f64::from(*b).abs() * unit).collect();
         let departs = |paths: &[Vec<DVec3>]| departure(g, &ids, paths, &fp_move);
-        let changed = blend(&mut surface_paths, &exact_z, true);
-        // Vertices blended, and the triangles the chosen paths still turn over (as
-        // `unfold_paths` counted them).
-        let (blended, on_skin) = match steady {
+        let first = blend(&mut surface_paths, &exact_z, true);
+        // Vertices blended, the triangles the chosen paths still turn over (as
+        // `unfold_paths` counted them), and whether their blend left the skin.
+        let (blended, on_skin, left_skin) = match steady {
             Some(mut steady) => {
-                let c2 = blend(&mut steady, &steady_z, true);
+                let second = blend(&mut steady, &steady_z, true);
                 if same_bits(&steady, &surface_paths) {
                     // Both blends came to the same paths, so unfolding them gives the same
                     // paths too, which turn no more triangles and depart no further: the
                     // steady try is kept, and unfolded once.
                     drop(steady);
                     let left = unfold(&mut surface_paths);
-                    (c2 + left.changed, left.turned)
+                    (
+                        second.changed + left.changed,
+                        left.turned,
+                        second.left_surface > 0,
+                    )
                 } else {
                     let left = unfold(&mut surface_paths);
-                    let (changed, turned) = (changed + left.changed, left.turned);
+                    let (changed, turned) = (first.changed + left.changed, left.turned);
                     let left = unfold(&mut steady);
-                    let (c2, t2) = (c2 + left.changed, left.turned);
+                    let (c2, t2) = (second.changed + left.changed, left.turned);
                     // It keeps the region on the skin; it is kept when it turns no more
                     // triangles.
                     if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
                         surface_paths = steady;
-                        (c2, t2)
+                        (c2, t2, second.left_surface > 0)
                     } else {
-                        (changed, turned)
+                        (changed, turned, first.left_surface > 0)
                     }
                 }
             }
             None => {
                 let left = unfold(&mut surface_paths);
-                (changed + left.changed, left.turned)
+                (
+                    first.changed + left.changed,
+                    left.turned,
+                    first.left_surface > 0,
+                )
             }
         };
-        // The paths on the skin alone are kept when they turn fewer triangles, or as few and
-        // leave the skin less: on the MediaPipe face the outer brows' vertex at the hairline
-        // (332, 103) then stays on the border edge, within 0.74 % of the displacement, not 21 %.
-        let (blended, on_skin) = match skin_only {
+        // The paths on the skin alone are kept when they turn no more triangles, tilt none
+        // nearer the fold (than the margin, or than the other paths do) and leave the skin
+        // less: on the MediaPipe face the outer brows' vertex at the hairline (332, 103) then
+        // stays on the border edge, within 0.74 % of the displacement, not 21 %.
+        let (blended, on_skin) = match skin_only.filter(|_| left_skin) {
             Some(mut alt) => {
-                let c = blend(&mut alt, &exact_z, false);
+                let c = blend(&mut alt, &exact_z, false).changed;
                 let left = unfold(&mut alt);
                 let tilt = |paths: &[Vec<DVec3>]| {
                     fold::least_cosine_by_paths(&g.face, &g.triangles, &ids, paths, skip)
                 };
-                if left.turned < on_skin
-                    || (left.turned == on_skin
-                        && tilt(&alt) >= tilt(&surface_paths).min(fold::MIN_NORMAL_COSINE)
-                        && departs(&alt) < departs(&surface_paths))
+                if left.turned <= on_skin
+                    && tilt(&alt) >= tilt(&surface_paths).min(fold::MIN_NORMAL_COSINE)
+                    && departs(&alt) < departs(&surface_paths)
                 {
                     surface_paths = alt;
                     (c + left.changed, left.turned)
