@@ -1350,7 +1350,9 @@ mod tests {
             Some(&flat),
             true,
         );
-        assert!(n >= 2, "{n}");
+        // The plane holds an unfolded place: nothing leaves it.
+        assert!(n.changed >= 2, "{n:?}");
+        assert_eq!(n.left_surface, 0);
         let moved =
             |paths: &[Vec<DVec3>]| -> Vec<f64> { paths.iter().map(|p| p[1].x / d.x).collect() };
         assert_eq!(flips(&p, &t, &moved(&paths), d), 0);
