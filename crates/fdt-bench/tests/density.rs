@@ -1,11 +1,13 @@
 //! The fold-over bar on a denser mesh: the shipped MediaPipe face with every triangle split
 //! into 9 (4 096 vertices, the benchmarks' 5k face; same surface, feature points and frame).
 //!
-//! Known defect, pinned: the bar holds on the shipped 468-vertex meshes (`fdt-model`'s
-//! `fold_bar` test) but not here, where the outer brows 35/36 turn 6 skin triangles each at a
-//! range end, at the brow's outer end on the side of the head (FP 4.5 lies 0.15 inside its
-//! region's outer bound and travels 1.87 up or down). Each FAP may fold at most what it folds
-//! now, so a regression fails; an improvement shows in the message. (Until the sheets that
+//! The bar holds here as on the shipped 468-vertex meshes (`fdt-model`'s `fold_bar` test): no
+//! FAP folds a skin triangle at a range end. The list of known folds stays, empty, for a
+//! defect to be pinned while it is worked on (each FAP may then fold at most what it folds, so
+//! a regression fails and an improvement shows in the message). The outer brows 35/36 turned 6
+//! skin triangles each at the brow's outer end on the side of the head until their region grew
+//! by 0.6 rather than 0.3 (FP 4.5 lay 0.15 inside its polygon's outer bound and travels 1.87
+//! up or down: `semantics/mpeg4/fap_impl.toml`, FAP 33). (Until the sheets that
 //! close this face's mouth and eyes were found as openings, their triangles counted as skin: 14
 //! FAPs folded then. The inner corner stretches 6/7 folded 7 each until the regions of FPs in a
 //! recess followed their FP by weight, the outer ones 53/54 8 each until a region whose guarded
@@ -29,10 +31,11 @@ fn face_5k() -> &'static (BenchFace, Compiled) {
     })
 }
 
-/// Triangles turned over at the two range ends together, per FAP, on the 5k face today (the
-/// outer brows 35/36 turned 8 each before their on-surface blend stepped only where it tilts
-/// no triangle further; the jaw 3 turned 2 before its region kept out the upper lip).
-const KNOWN: &[(u8, usize)] = &[(35, 6), (36, 6)];
+/// Triangles turned over at the two range ends together, per FAP, on the 5k face today: none
+/// (the outer brows 35/36 turned 8 each before their on-surface blend stepped only where it
+/// tilts no triangle further, 6 before their region grew; the jaw 3 turned 2 before its region
+/// kept out the upper lip).
+const KNOWN: &[(u8, usize)] = &[];
 
 #[test]
 fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {

@@ -327,7 +327,7 @@ fn row_tilt(
 /// leave the skin for nothing). Vertices of a triangle that stays turned over even there go
 /// back to the surface: leaving it bought nothing. Without `project` this is
 /// [`blend_until_unfolded`], which takes every step.
-/// Returns how many vertices were blended and how many of them left the surface.
+/// Returns how many vertices were blended and how many of them stepped off the surface.
 #[allow(clippy::too_many_arguments)]
 pub fn blend_on_surface(
     positions: &[DVec3],
@@ -458,6 +458,12 @@ pub fn blend_on_surface(
         }
         check = next;
     }
+    // Counted before any goes back: the rows whose blend stepped off the surface.
+    let stepped_off = if has_projection {
+        lambda.iter().filter(|l| **l > 1.0).count()
+    } else {
+        lambda.iter().filter(|l| **l > 0.0).count()
+    };
     let mut back = vec![false; ids.len()];
     let off_surface = |v: usize| row[v] != usize::MAX && lambda[row[v]] > 1.0;
     for t in &tris {
@@ -483,15 +489,9 @@ pub fn blend_on_surface(
             lambda[r] = 1.0;
         }
     }
-    let changed = lambda.iter().filter(|l| **l > 0.0).count();
     Blended {
-        changed,
-        // Without a projection every step is off the surface.
-        left_surface: if has_projection {
-            lambda.iter().filter(|l| **l > 1.0).count()
-        } else {
-            changed
-        },
+        changed: lambda.iter().filter(|l| **l > 0.0).count(),
+        stepped_off,
     }
 }
 
@@ -500,9 +500,10 @@ pub fn blend_on_surface(
 pub struct Blended {
     /// Vertices blended (any step).
     pub changed: usize,
-    /// Of those, the vertices that left the surface: blended past their projected fallback,
-    /// or, without a projection, all of them.
-    pub left_surface: usize,
+    /// Of those, the vertices whose blend stepped off the surface (past their projected
+    /// fallback; without a projection, all of them), including any that went back onto it
+    /// because leaving bought nothing.
+    pub stepped_off: usize,
 }
 
 /// The least orientation `n·n′/|n|²` [`unfold_paths`] leaves a triangle: clear of the fold.
@@ -1352,7 +1353,7 @@ mod tests {
         );
         // The plane holds an unfolded place: nothing leaves it.
         assert!(n.changed >= 2, "{n:?}");
-        assert_eq!(n.left_surface, 0);
+        assert_eq!(n.stepped_off, 0);
         let moved =
             |paths: &[Vec<DVec3>]| -> Vec<f64> { paths.iter().map(|p| p[1].x / d.x).collect() };
         assert_eq!(flips(&p, &t, &moved(&paths), d), 0);
@@ -1496,7 +1497,7 @@ mod tests {
             false,
         );
         assert_eq!(on_skin, original);
-        assert_eq!(stayed.left_surface, 0);
+        assert_eq!(stayed.stepped_off, 0);
         let lifted = |paths: &[Vec<DVec3>]| paths.iter().map(|p| p[1].x / d.x).collect::<Vec<_>>();
         assert!(flips(&p, &t, &lifted(&on_skin), d) > 0);
         let left = blend_on_surface(
@@ -1511,7 +1512,7 @@ mod tests {
             true,
         );
         assert_eq!(flips(&p, &t, &lifted(&paths), d), 0);
-        assert!(left.left_surface > 0 && left.left_surface <= left.changed);
+        assert!(left.stepped_off > 0 && left.stepped_off <= left.changed);
         assert_ne!(paths[1], original[1], "the vertex left its stuck place");
     }
 

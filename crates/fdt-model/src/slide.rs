@@ -893,7 +893,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     (
                         second.changed + left.changed,
                         left.turned,
-                        second.left_surface > 0,
+                        second.stepped_off > 0,
                     )
                 } else {
                     let left = unfold(&mut surface_paths);
@@ -904,9 +904,9 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     // triangles.
                     if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
                         surface_paths = steady;
-                        (c2, t2, second.left_surface > 0)
+                        (c2, t2, second.stepped_off > 0)
                     } else {
-                        (changed, turned, first.left_surface > 0)
+                        (changed, turned, first.stepped_off > 0)
                     }
                 }
             }
@@ -915,7 +915,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                 (
                     first.changed + left.changed,
                     left.turned,
-                    first.left_surface > 0,
+                    first.stepped_off > 0,
                 )
             }
         };
