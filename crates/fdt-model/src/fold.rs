@@ -1119,30 +1119,16 @@ pub fn turned_over_by_paths(
     paths: &[Vec<DVec3>],
     skip: &BTreeSet<u32>,
 ) -> usize {
-    let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let row = rows(ids, n);
-    triangles
-        .iter()
-        .enumerate()
-        .filter(|(t, tri)| {
-            let tri = tri.map(|v| v as usize);
-            if !tri.iter().all(|&v| v < n) || tri.iter().all(|&v| row[v] == usize::MAX) {
-                return false;
-            }
-            if skip.contains(&(*t as u32)) {
-                return false;
-            }
+    let row = rows(ids, positions.len());
+    group_triangles(positions, triangles, &row, paths, skip)
+        .filter(|(p, path)| {
             // The same arithmetic as `ScaleProblem::turned_over` with every factor 1.
-            let p = tri.map(|v| positions[v]);
             let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
             let nn = n0.length_squared();
-            // The corners' paths looked up once, not per sample (zero past a path's end, as
-            // `row_offset` gives).
-            let path = tri.map(|v| paths.get(row[v]).map_or(&[][..], Vec::as_slice));
             (0..samples).any(|k| {
-                let u = path.map(|p| p.get(k).copied().unwrap_or(DVec3::ZERO));
-                u.iter().any(|d| *d != DVec3::ZERO) && orientation(p, n0, nn, u, [1.0; 3]) <= 0.0
+                let u = offsets_at(path, k);
+                u.iter().any(|d| *d != DVec3::ZERO) && orientation(*p, n0, nn, u, [1.0; 3]) <= 0.0
             })
         })
         .count()
@@ -1159,30 +1145,49 @@ pub fn least_cosine_by_paths(
     paths: &[Vec<DVec3>],
     skip: &BTreeSet<u32>,
 ) -> f64 {
-    let n = positions.len();
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let row = rows(ids, n);
+    let row = rows(ids, positions.len());
     let mut least = 1.0f64;
-    for (t, tri) in triangles.iter().enumerate() {
-        let tri = tri.map(|v| v as usize);
-        if !tri.iter().all(|&v| v < n)
-            || tri.iter().all(|&v| row[v] == usize::MAX)
-            || skip.contains(&(t as u32))
-        {
-            continue;
-        }
-        let p0 = tri.map(|v| positions[v]);
+    for (p0, path) in group_triangles(positions, triangles, &row, paths, skip) {
         let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
         let l0 = n0.length();
-        let path = tri.map(|v| paths.get(row[v]).map_or(&[][..], Vec::as_slice));
         for k in 0..samples {
-            let u = path.map(|p| p.get(k).copied().unwrap_or(DVec3::ZERO));
+            let u = offsets_at(&path, k);
             if u.iter().any(|d| *d != DVec3::ZERO) {
                 least = least.min(cosine_to(n0, l0, std::array::from_fn(|c| p0[c] + u[c])));
             }
         }
     }
     least
+}
+
+/// The triangles outside `skip` with a corner in the group (`row`, from [`rows`]): each one's
+/// neutral corners and its corners' paths (empty for a corner outside the group).
+fn group_triangles<'a>(
+    positions: &'a [DVec3],
+    triangles: &'a [[u32; 3]],
+    row: &'a [usize],
+    paths: &'a [Vec<DVec3>],
+    skip: &'a BTreeSet<u32>,
+) -> impl Iterator<Item = ([DVec3; 3], [&'a [DVec3]; 3])> + 'a {
+    let n = positions.len();
+    triangles.iter().enumerate().filter_map(move |(t, tri)| {
+        let tri = tri.map(|v| v as usize);
+        if !tri.iter().all(|&v| v < n)
+            || tri.iter().all(|&v| row[v] == usize::MAX)
+            || skip.contains(&(t as u32))
+        {
+            return None;
+        }
+        // The corners' paths looked up once, not per sample.
+        let path = tri.map(|v| paths.get(row[v]).map_or(&[][..], Vec::as_slice));
+        Some((tri.map(|v| positions[v]), path))
+    })
+}
+
+/// The corners' offsets in sample `k` (zero past a path's end, as `row_offset` gives).
+fn offsets_at(path: &[&[DVec3]; 3], k: usize) -> [DVec3; 3] {
+    path.map(|p| p.get(k).copied().unwrap_or(DVec3::ZERO))
 }
 
 #[cfg(test)]
