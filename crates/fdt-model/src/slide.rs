@@ -16,8 +16,8 @@
 //! FAPs of [`ON_SURFACE_BLEND`] that blend is projected onto the nearest point of the neutral
 //! skin, steps only where it tilts no triangle further, and leaves the skin only where the
 //! projected blend still turns a triangle; a blend that never leaves the skin (the last check
-//! then scales its paths on the skin) is kept instead where it turns fewer triangles, or as
-//! few, tilts none nearer the fold and departs less. Where the FP's path has a cliff in depth (the step
+//! then scales its paths on the skin) is kept instead where it turns no more triangles, tilts
+//! none nearer the fold and departs less. Where the FP's path has a cliff in depth (the step
 //! off the lip line onto the lip's front), a second fallback follows its depth limited to
 //! [`MAX_SLOPE`], kept when it turns no more triangles and leaves the skin less
 //! ([`limited_depths`]). A last check ([`fold::unfold_paths`]) scales single vertices' paths
@@ -424,11 +424,11 @@ fn localise(
 /// (31, 32) leave the skin by 6.5 % of their displacement on the shipped models, not 31 % as
 /// with the off-surface blend, and fold nothing on them or the bench faces, at the range ends,
 /// in the expressions or over the Xface streams (before the rule, on the skin they moved onto
-/// the lid's fold, where the 5k bench face folded four triangles at −400). On the lips the nearest surface point lies on the
-/// other lip or the lip's underside, so visemes fold more, and a step rule there lets combined
-/// lip FAPs fold (measured with a first form of the rule: the Xface streams folded 967 / 161 /
-/// 1451 triangle-frames on the reference head, against 0 / 0 / 187): they keep the off-surface
-/// blend, which takes every step. Trying the skin-only blend as well for every slide but the
+/// the lid's fold, where the 5k bench face folded four triangles at −400). On the lips the
+/// nearest surface point lies on the other lip or the lip's underside, so visemes fold more,
+/// and a step rule there lets combined lip FAPs fold (measured with a first form of the rule:
+/// the Xface streams folded 967 / 161 / 1451 triangle-frames on the reference head, against
+/// 0 / 0 / 187): they keep the off-surface blend, which takes every step. Trying the skin-only blend as well for every slide but the
 /// lip bands' extended tables took MediaPipe's 55/56 from 0.77 to 0.15 of the displacement off
 /// the skin, but the 30k face's compile from 14.8 to 40.8 s: not kept.
 pub const ON_SURFACE_BLEND: &[u8] = &[31, 32, 33, 34, 35, 36];
@@ -922,7 +922,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // The paths on the skin alone are kept when they turn no more triangles, tilt none
         // nearer the fold (than the margin, or than the other paths do) and leave the skin
         // less: on the MediaPipe face the outer brows' vertex at the hairline (332, 103) then
-        // stays on the border edge, within 0.74 % of the displacement, not 21 %.
+        // stays on the skin, not 19 % of the displacement off it.
         let (blended, on_skin) = match skin_only.filter(|_| left_skin) {
             Some(mut alt) => {
                 let c = blend(&mut alt, &exact_z, false).changed;

@@ -75,14 +75,14 @@ fn feature_point_moves_by_amplitude_times_fapu() {
 /// by their weight (the fold guard, `fdt_model::fold`), and the lips pass folds of the frontal
 /// view. Vertices that frontal localisation cannot place go to the nearest point of the skin
 /// (18, 37 and 38 now meet the bar); the fold guard stretched the falloffs, so more of each
-/// lip and brow region moves, and departs where it follows the FP's depth. The middle and
-/// brows (31–36) blend along the skin first (`slide::ON_SURFACE_BLEND`), step only where
-/// that tilts no triangle further (33/34 were 0.16 before that rule, now within the bar; 31/32
-/// 0.3601 with the off-skin blend, 0.0961 with it) and leave it only where that still turns a
-/// triangle and staying on it, with the last check's scaling, would tilt a triangle further
-/// (35/36 were 0.22, their vertex at the hairline moved past the border; now within the
-/// bar); the lips still blend off it. Where the FP's own path steps off the lip line onto the lip's front
-/// (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
+/// lip and brow region moves, and departs where it follows the FP's depth. The brows (31–36)
+/// blend along the skin first (`slide::ON_SURFACE_BLEND`), step only where that tilts no
+/// triangle further (33/34 were 0.16 before that rule, now within the bar; 31/32 0.3601 with
+/// the off-skin blend, 0.0961 with it) and leave it only where that still turns a triangle and
+/// staying on it, with the last check's scaling, would tilt a triangle further (35/36 were
+/// 0.22, their vertex at the hairline moved past the border; now within the bar, as with their
+/// wider regions); the lips still blend off it. Where the FP's own path steps off the lip line
+/// onto the lip's front (a cliff in depth), the fallback follows a depth limited to `slide::MAX_SLOPE` when that
 /// turns no more triangles and departs less: 4 was 1.0, 10/11 0.63. The outer lip FAPs'
 /// weights fall towards the inner contour (`reach = false` on their seams): 51 was 0.95,
 /// 52 1.0, 55/56 1.0, 57/58 0.67. FAP 5 0.47 -> 0.58: its weights fall off faster below the
