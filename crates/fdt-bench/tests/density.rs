@@ -80,6 +80,50 @@ fn the_5k_face_folds_at_most_the_known_triangles_at_the_range_ends() {
     );
 }
 
+/// The viseme or expression of a high-level table (FAP 1 or 2) alone at full intensity.
+fn at_full_intensity(t: &fdt_table::FapTable) -> FapValues {
+    let mut v = FapValues::new();
+    let select1 = t.high_level_select;
+    if t.fap_id == 1 {
+        v.viseme = Some(VisemeBlend {
+            select1,
+            select2: 0,
+            blend: HIGH_LEVEL_FULL,
+        });
+    } else {
+        v.expression = Some(ExpressionBlend {
+            select1,
+            intensity1: HIGH_LEVEL_FULL,
+            select2: 0,
+            intensity2: 0.0,
+        });
+    }
+    v
+}
+
+/// No viseme or expression at full intensity folds a skin triangle of the 5k face. The anger
+/// expression turned 2 until the weight guard, where it stalls with a fold, tried looser limits
+/// (`fdt_model::region::LOOSER_LADDER`, which changed the inner brows' weights here).
+#[test]
+fn no_viseme_or_expression_folds_the_5k_face() {
+    let (face, c) = face_5k();
+    let ctx = Context::new(&face.model);
+    let ev = Evaluator::new(&c.tables);
+    let skip = metrics::skin_openings(&ctx);
+    let before = metrics::neutral(&ctx);
+    let high: Vec<_> = c.tables.tables.iter().filter(|t| t.fap_id < 3).collect();
+    assert_eq!(high.len(), 20, "14 visemes and 6 expressions");
+    let folded: Vec<String> = high
+        .iter()
+        .filter_map(|t| {
+            let after = metrics::deform(&ctx, &ev, &at_full_intensity(t));
+            let n = metrics::normal_flips(&ctx, &before, &after, &skip).len();
+            (n > 0).then(|| format!("FAP {} select {}: {n}", t.fap_id, t.high_level_select))
+        })
+        .collect();
+    assert!(folded.is_empty(), "triangles turned over: {folded:?}");
+}
+
 /// The 5k face closes its mouth and eyes with sheets: each triangle of the shipped face's
 /// closing strips split into 9, with vertices inside the openings. They are found whole, and in
 /// every table their inner vertices move by the blend of the contour vertices they follow, so a
@@ -132,23 +176,8 @@ fn the_5k_face_s_closing_sheets_are_found_and_follow_their_contours() {
                 ));
             }
         } else {
-            let mut v = FapValues::new();
-            let select1 = t.high_level_select;
-            if t.fap_id == 1 {
-                v.viseme = Some(VisemeBlend {
-                    select1,
-                    select2: 0,
-                    blend: HIGH_LEVEL_FULL,
-                });
-            } else {
-                v.expression = Some(ExpressionBlend {
-                    select1,
-                    intensity1: HIGH_LEVEL_FULL,
-                    select2: 0,
-                    intensity2: 0.0,
-                });
-            }
-            cases.push((format!("FAP {} select {select1}", t.fap_id), v));
+            let name = format!("FAP {} select {}", t.fap_id, t.high_level_select);
+            cases.push((name, at_full_intensity(t)));
         }
     }
     for (name, values) in &cases {
@@ -217,8 +246,12 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
 /// regions whose guarded paths on the skin still fold, followed their FP by weight, `fdt-build
 /// play` counted 125, 48 and 1321 (every triangle), and 14, 14 and 1055 until the jaw's and
 /// lower lip's regions kept out the upper lip's first row round the mouth corners; it counts
-/// 0, 0 and 179 now, this test (skin only, the metrics' deformation) 0, 0 and 188.
-const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 188)];
+/// 0, 0 and 179 then, this test (skin only, the metrics' deformation) 0, 0 and 188. Where the
+/// weight guard stalls with a fold it now tries looser limits (`region::LOOSER_LADDER`): the
+/// brows' and lip corners' regions here change, their range ends fold no more than before (none),
+/// the anger expression's 2 folded triangles go, and fear gains 8 triangle-frames (`play`: 185),
+/// where the 30k face's streams fold 472, 861 and 13 892 → 356, 856 and 13 359.
+const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 196)];
 
 #[test]
 fn the_xface_streams_on_the_5k_face_fold_at_most_the_known_triangles() {
