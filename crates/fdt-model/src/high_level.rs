@@ -93,6 +93,15 @@ pub fn target_shapes(ctx: &crate::context::Context) -> BTreeMap<String, TargetSh
 /// the fold (0) by a margin, for the streams that blend them with other FAPs.
 pub const MIN_ORIENTATION: f64 = 0.2;
 
+/// The looser least orientations tried, in turn, where the rounds towards [`MIN_ORIENTATION`]
+/// stop with triangles still turned over: there the bound cannot be met, the rounds never
+/// settle, and one the combination can meet may settle with none turned (as the weight
+/// guard's `region::LOOSER_LADDER` does for single FAPs). Each starts from the factors the
+/// last rounds stopped at; the first that turns none is kept, else the one that turns fewest,
+/// if fewer. On the 30k bench face the fear expression's 2 turned triangles go; its anger
+/// expression keeps 12 (tried down to 0.005, and from the exact sums: no fewer).
+pub const LOOSER_ORIENTATIONS: &[f64] = &[0.1, 0.05, 0.02];
+
 /// [`compile`] with the fold check of the combined tables.
 ///
 /// Each low-level table is fold-free on its own (its weights were limited for its own
@@ -349,7 +358,7 @@ fn guard_combination(
         &scale,
         &shape.skip,
     );
-    let after = crate::fold::limit_scales(
+    let mut after = crate::fold::limit_scales(
         &shape.positions,
         &shape.triangles,
         &offsets,
@@ -358,6 +367,24 @@ fn guard_combination(
         &shape.skip,
         MIN_ORIENTATION,
     );
+    for &bound in LOOSER_ORIENTATIONS {
+        if after == 0 {
+            break;
+        }
+        let mut looser = scale.clone();
+        let left = crate::fold::limit_scales(
+            &shape.positions,
+            &shape.triangles,
+            &offsets,
+            &mut looser,
+            &free,
+            &shape.skip,
+            bound,
+        );
+        if left < after {
+            (scale, after) = (looser, left);
+        }
+    }
     // Where the bound cannot be met (conflicting triangles), keep the exact sum unless the
     // rounds folded fewer triangles.
     if after > before || (after == before && before > 0) {
