@@ -249,9 +249,9 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
 /// 0, 0 and 179 then, this test (skin only, the metrics' deformation) 0, 0 and 188. Where the
 /// weight guard stalls with a fold it now tries looser limits (`region::LOOSER_LADDER`): the
 /// brows' and lip corners' regions here change, their range ends fold no more than before (none),
-/// the anger expression's 2 folded triangles go, and fear gains 8 triangle-frames (`play`: 185),
-/// where the 30k face's streams fold 472, 861 and 13 892 → 356, 856 and 13 359.
-const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 196)];
+/// the anger expression's 2 folded triangles go, and fear gains 4 triangle-frames (`play`: 182),
+/// where the 30k face's streams fold 472, 861 and 13 892 → 359, 278 and 13 357.
+const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 192)];
 
 #[test]
 fn the_xface_streams_on_the_5k_face_fold_at_most_the_known_triangles() {

@@ -98,8 +98,8 @@ pub const MIN_ORIENTATION: f64 = 0.2;
 /// settle, and one the combination can meet may settle with none turned (as the weight
 /// guard's `region::LOOSER_LADDER` does for single FAPs). Each starts from the factors the
 /// last rounds stopped at; the first that turns none is kept, else the one that turns fewest,
-/// if fewer. On the 30k bench face the fear expression's 2 turned triangles go; its anger
-/// expression keeps 12 (tried down to 0.005, and from the exact sums: no fewer).
+/// if fewer. On the 30k bench face the anger and fear expressions turn 12 and 14 triangles
+/// without it and none with it (from the exact sums instead, fear kept 2 and anger 12).
 pub const LOOSER_ORIENTATIONS: &[f64] = &[0.1, 0.05, 0.02];
 
 /// [`compile`] with the fold check of the combined tables.

@@ -704,17 +704,15 @@ pub const MARGIN_LADDER: &[f64] = &[0.3, 0.25, 0.2];
 /// stop with a triangle still folded (compression 1 or more). Where that limit cannot be met
 /// (an FP that moves more than about a third of the way to the region's border ahead of it),
 /// the rounds never settle, and the state they stop in can fold more steeply than the weights
-/// they started from; a limit the region can meet settles. The limits are tried from the
-/// loosest down, as long as a try folds nothing, each from the stalled state (which keeps the
-/// rest of the region at the tighter limit) and then from the region's own weights, and the
-/// least compression found is kept. On the 30k bench face this takes the range-end folds of
-/// FAPs 53/54 from 24 each, of 55/56 from 7 and of 33/34 from 1 to none, and the Xface streams'
-/// from 472, 861 and 13 892 triangle-frames to 356, 856 and 13 359. Below 1 the stalled state
-/// is kept: there a looser state folded more in the streams than it saved. Tried from the
-/// tightest limit up instead (the first met kept), the inner brows 31/32 unfold too and the
-/// anger stream falls to 278, but the fear expression folds 14 triangles rather than 2, and
-/// the 30k compile costs 24 % more CPU (this way 4 %).
-pub const LOOSER_LADDER: &[f64] = &[0.5, 0.6, 0.7, 0.8, 0.9, 0.95];
+/// they started from; a limit the region can meet settles. Each limit is tried from the
+/// stalled state (which keeps the rest of the region at the tighter limit) and, unless that
+/// meets it, from the region's own weights; the least compression below 1 is kept, else the
+/// stalled state (there a looser state folded more in the Xface streams than it saved). On the
+/// 30k bench face this takes the range-end folds of FAPs 53/54 from 24 each, of 55/56 from 7
+/// and of 31–34 from 1 to none, the anger expression's 12 folded triangles to none, and the
+/// Xface streams' from 472, 861 and 13 892 triangle-frames to 359, 278 and 13 357, for 6 % more
+/// CPU. Six limits (0.95 down to 0.5) found no better states and cost 20 %.
+pub const LOOSER_LADDER: &[f64] = &[0.95, 0.8, 0.6];
 
 /// Applies the fold guard ([`fold::limit_weights`]) to a region's weights, mesh by mesh, for the
 /// displacement at both ends of the entry's range. Returns how many weights changed and the
@@ -754,11 +752,10 @@ fn limit_folds(
             fold::MAX_COMPRESSION,
         );
         if left >= 1.0 {
-            // From the loosest limit down, as long as a try folds nothing: each from the
-            // stalled state, then from the region's own weights; the least compression kept.
+            // Each limit from the stalled state, then (unless that met it) from the region's
+            // own weights; the least compression below 1 is kept.
             let stalled = w.clone();
-            for &limit in LOOSER_LADDER.iter().rev() {
-                let mut unfolded = false;
+            for &limit in LOOSER_LADDER {
                 for start in [&stalled, &before] {
                     let mut looser = start.clone();
                     let l = fold::limit_weights(
@@ -770,18 +767,12 @@ fn limit_folds(
                         skip,
                         limit,
                     );
-                    if l < 1.0 {
-                        unfolded = true;
-                        if l < left {
-                            (w, left) = (looser, l);
-                        }
+                    if l < 1.0 && l < left {
+                        (w, left) = (looser, l);
                     }
                     if l <= limit * 1.001 {
                         break;
                     }
-                }
-                if !unfolded {
-                    break;
                 }
             }
         }
