@@ -657,12 +657,22 @@ fn build_with(
         m.dedup();
         m
     };
-    let limited = guard_folds(model, &mut rotation, &skin_meshes, fp, range);
+    let (limited, worst) = guard_folds(model, &mut rotation, &skin_meshes, fp, range);
     if limited > 0 {
-        notes.push(format!(
-            "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {})",
-            crate::fold::MAX_COMPRESSION
-        ));
+        let max = crate::fold::MAX_COMPRESSION;
+        notes.push(if worst <= max * 1.001 {
+            format!(
+                "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {max})"
+            )
+        } else if worst < 1.0 {
+            format!(
+                "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {worst:.2}: the group leaves no room for {max})"
+            )
+        } else {
+            format!(
+                "FAP {fap}: {limited} weights lowered against folds at the range ends; a skin triangle's compression stays {worst:.2} (1 is the fold)"
+            )
+        });
     }
     let extent = range[0].unsigned_abs().max(range[1].unsigned_abs()) as f64 * unit;
     let tolerance = entry.tolerance * extent;
@@ -735,14 +745,16 @@ fn choose_borders_with_reach(
 
 /// Applies [`limit_rotation_weights`] to the skin of a rotation: every group vertex of
 /// `skin_meshes` but the one at the FP may lower its weight; rigid objects keep theirs.
-/// Members whose weight falls to 0 leave the group. Returns how many weights changed.
+/// Members whose weight falls to 0 leave the group. Returns how many weights changed and the
+/// worst compression (`1 − g`, [`turned_orientation`]) of a skin triangle at the range ends,
+/// sheets aside.
 fn guard_folds(
     model: &FaceModel,
     rot: &mut Rotation,
     skin_meshes: &[MeshId],
     fp: DVec3,
     range: [i32; 2],
-) -> usize {
+) -> (usize, f64) {
     let ends: Vec<f64> = range
         .iter()
         .filter(|f| **f != 0)
@@ -761,6 +773,7 @@ fn guard_folds(
         })
         .map(|(i, _)| i);
     let before: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
+    let mut worst = 0.0f64;
     for &m in skin_meshes {
         let Some(g) = ctx.mesh(m) else { continue };
         let mut row = vec![usize::MAX; g.world.len()];
@@ -852,6 +865,18 @@ fn guard_folds(
                 restore(rot, &guarded);
             }
         }
+        let thetas: Vec<f64> = ends.iter().map(|f| rot.law.theta(*f)).collect();
+        for (t, _) in tris.iter().zip(&sheet).filter(|(_, s)| !**s) {
+            let (p, w) = (
+                t.map(|v| rot.group[v].world),
+                t.map(|v| rot.group[v].weight),
+            );
+            for &theta in &thetas {
+                if let Some((g, _)) = turned_orientation(rot.origin, rot.axis, p, w, theta) {
+                    worst = worst.max(1.0 - g);
+                }
+            }
+        }
         rot.group.truncate(base);
     }
     let changed = rot
@@ -861,7 +886,7 @@ fn guard_folds(
         .filter(|(g, b)| g.weight != **b)
         .count();
     rot.group.retain(|g| g.weight > 0.0);
-    changed
+    (changed, worst)
 }
 
 /// Rounds of [`flatten_ridges`] after the rotation fold guard.
