@@ -707,11 +707,13 @@ pub const MARGIN_LADDER: &[f64] = &[0.3, 0.25, 0.2];
 /// they started from; a limit the region can meet settles. Each limit is tried from the
 /// stalled state (which keeps the rest of the region at the tighter limit) and, unless that
 /// meets it, from the region's own weights; the least compression below 1 is kept, else the
-/// stalled state (there a looser state folded more in the Xface streams than it saved). On the
-/// 30k bench face this takes the range-end folds of FAPs 53/54 from 24 each, of 55/56 from 7
-/// and of 31–34 from 1 to none, the anger expression's 12 folded triangles to none, and the
-/// Xface streams' from 472, 861 and 13 892 triangle-frames to 359, 278 and 13 357, for 6 % more
-/// CPU. Six limits (0.95 down to 0.5) found no better states and cost 20 %.
+/// stalled state (keeping a smaller one that still folds, the 30k face's 10/11 folded 3
+/// triangles rather than 2). Where the first rounds end below 1 nothing is tried, so the
+/// shipped models (worst 0.94) keep their tables. On the 30k bench face this takes the
+/// range-end folds of FAPs 53/54 from 24 each, of 55/56 from 7 and of 31–34 from 1 to none, and
+/// the Xface streams' from 472, 861 and 13 892 triangle-frames to 359, 278 and 13 357; with the
+/// visemes' looser bounds (`high_level::LOOSER_ORIENTATIONS`) its expressions fold nothing. Six
+/// limits (0.95 down to 0.5) found no better states and cost 20 % more CPU, these three 7 %.
 pub const LOOSER_LADDER: &[f64] = &[0.95, 0.8, 0.6];
 
 /// Applies the fold guard ([`fold::limit_weights`]) to a region's weights, mesh by mesh, for the
