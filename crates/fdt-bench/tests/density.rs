@@ -103,7 +103,7 @@ fn at_full_intensity(t: &fdt_table::FapTable) -> FapValues {
 
 /// No viseme or expression at full intensity folds a skin triangle of the 5k face. The anger
 /// expression turned 2 until the weight guard, where it stalls with a fold, tried looser limits
-/// (`fdt_model::region::LOOSER_LADDER`, which changed the inner brows' weights here).
+/// (`fdt_model::region::LOOSER_LADDER`; 16 of the 5k face's lip and brow regions stall so).
 #[test]
 fn no_viseme_or_expression_folds_the_5k_face() {
     let (face, c) = face_5k();
