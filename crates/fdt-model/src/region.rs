@@ -712,8 +712,9 @@ pub const MARGIN_LADDER: &[f64] = &[0.3, 0.25, 0.2];
 /// shipped models (worst 0.94) keep their tables. On the 30k bench face this takes the
 /// range-end folds of FAPs 53/54 from 24 each, of 55/56 from 7 and of 31–34 from 1 to none, and
 /// the Xface streams' from 472, 861 and 13 892 triangle-frames to 359, 278 and 13 357; with the
-/// visemes' looser bounds (`high_level::LOOSER_ORIENTATIONS`) its expressions fold nothing. Six
-/// limits (0.95 down to 0.5) found no better states and cost 20 % more CPU, these three 7 %.
+/// visemes' looser bounds (`high_level::LOOSER_ORIENTATIONS`) its expressions fold nothing.
+/// These three limits cost 7 % more CPU there; six (0.95 down to 0.5) cost 20 % and left the
+/// anger expression's 12 folded triangles.
 pub const LOOSER_LADDER: &[f64] = &[0.95, 0.8, 0.6];
 
 /// Applies the fold guard ([`fold::limit_weights`]) to a region's weights, mesh by mesh, for the
