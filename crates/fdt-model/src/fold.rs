@@ -22,6 +22,25 @@ use std::collections::BTreeSet;
 /// slides add, stay clear of the fold too.
 pub const MAX_COMPRESSION: f64 = fdt_semantics::lip_band::MAX_COMPRESSION;
 
+/// What a weight guard's coverage note says after "N weights lowered": the compression the
+/// weights keep, `worst` (the largest over the range ends), against [`MAX_COMPRESSION`] and the
+/// fold at 1. `triangle` names what is guarded ("triangle", "skin triangle"), `group` what moves
+/// ("region", "group").
+pub fn compression_note(worst: f64, triangle: &str, group: &str) -> String {
+    let max = MAX_COMPRESSION;
+    if worst <= max * 1.001 {
+        format!("so that no {triangle} folds at the range ends (compression ≤ {max})")
+    } else if worst < 1.0 {
+        format!(
+            "so that no {triangle} folds at the range ends (compression ≤ {worst:.2}: the {group} leaves no room for {max})"
+        )
+    } else {
+        format!(
+            "against folds at the range ends; a {triangle}'s compression stays {worst:.2} (1 is the fold)"
+        )
+    }
+}
+
 /// A triangle's weight-gradient basis: `∇w = Σ w_i c_i` in the triangle's plane.
 fn gradient_basis(a: DVec3, b: DVec3, c: DVec3) -> Option<[DVec3; 3]> {
     let (e1, e2) = (b - a, c - a);
@@ -1120,8 +1139,7 @@ pub fn turned_over_by_paths(
     skip: &BTreeSet<u32>,
 ) -> usize {
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let row = rows(ids, positions.len());
-    group_triangles(positions, triangles, &row, paths, skip)
+    group_triangles(positions, triangles, ids, paths, skip)
         .filter(|(p, path)| {
             // The same arithmetic as `ScaleProblem::turned_over` with every factor 1.
             let n0 = (p[1] - p[0]).cross(p[2] - p[0]);
@@ -1146,9 +1164,8 @@ pub fn least_cosine_by_paths(
     skip: &BTreeSet<u32>,
 ) -> f64 {
     let samples = paths.iter().map(Vec::len).max().unwrap_or(0);
-    let row = rows(ids, positions.len());
     let mut least = 1.0f64;
-    for (p0, path) in group_triangles(positions, triangles, &row, paths, skip) {
+    for (p0, path) in group_triangles(positions, triangles, ids, paths, skip) {
         let n0 = (p0[1] - p0[0]).cross(p0[2] - p0[0]);
         let l0 = n0.length();
         for k in 0..samples {
@@ -1166,11 +1183,12 @@ pub fn least_cosine_by_paths(
 fn group_triangles<'a>(
     positions: &'a [DVec3],
     triangles: &'a [[u32; 3]],
-    row: &'a [usize],
+    ids: &[u32],
     paths: &'a [Vec<DVec3>],
     skip: &'a BTreeSet<u32>,
 ) -> impl Iterator<Item = ([DVec3; 3], [&'a [DVec3]; 3])> + 'a {
     let n = positions.len();
+    let row = rows(ids, n);
     triangles.iter().enumerate().filter_map(move |(t, tri)| {
         let tri = tri.map(|v| v as usize);
         if !tri.iter().all(|&v| v < n)
@@ -1272,6 +1290,23 @@ mod tests {
         }
         // The falloff is stretched, not flattened: weights still fall from the FP to the bound.
         assert!(w[n / 2] > 0.0 && w[n / 2] < 1.0, "{}", w[n / 2]);
+    }
+
+    #[test]
+    fn the_note_says_the_compression_kept() {
+        let note = |w| compression_note(w, "triangle", "region");
+        assert_eq!(
+            note(0.35),
+            "so that no triangle folds at the range ends (compression ≤ 0.35)"
+        );
+        assert_eq!(
+            note(0.676),
+            "so that no triangle folds at the range ends (compression ≤ 0.68: the region leaves no room for 0.35)"
+        );
+        assert_eq!(
+            note(1.553),
+            "against folds at the range ends; a triangle's compression stays 1.55 (1 is the fold)"
+        );
     }
 
     #[test]

@@ -637,20 +637,10 @@ fn build_bounded(
     if matches!(entry.kind, MoveKind::Slide | MoveKind::Translate) {
         let (limited, worst) = limit_folds(ctx, entry, fp_vertex, &mut vertices);
         if limited > 0 {
-            let max = fold::MAX_COMPRESSION;
-            notes.push(if worst <= max * 1.001 {
-                format!(
-                    "{limited} weights lowered or raised so that no triangle folds at the range ends (compression ≤ {max})"
-                )
-            } else if worst < 1.0 {
-                format!(
-                    "{limited} weights lowered or raised so that no triangle folds at the range ends (compression ≤ {worst:.2}: the region leaves no room for {max})"
-                )
-            } else {
-                format!(
-                    "{limited} weights lowered or raised against folds at the range ends; a triangle's compression stays {worst:.2} (1 is the fold), and the slide's own guards take it from there"
-                )
-            });
+            notes.push(format!(
+                "{limited} weights lowered or raised {}",
+                fold::compression_note(worst, "triangle", "region")
+            ));
         }
     }
     Ok(Region {

@@ -659,20 +659,10 @@ fn build_with(
     };
     let (limited, worst) = guard_folds(model, &mut rotation, &skin_meshes, fp, range);
     if limited > 0 {
-        let max = crate::fold::MAX_COMPRESSION;
-        notes.push(if worst <= max * 1.001 {
-            format!(
-                "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {max})"
-            )
-        } else if worst < 1.0 {
-            format!(
-                "FAP {fap}: {limited} weights lowered so that no skin triangle folds at the range ends (compression ≤ {worst:.2}: the group leaves no room for {max})"
-            )
-        } else {
-            format!(
-                "FAP {fap}: {limited} weights lowered against folds at the range ends; a skin triangle's compression stays {worst:.2} (1 is the fold)"
-            )
-        });
+        notes.push(format!(
+            "FAP {fap}: {limited} weights lowered {}",
+            crate::fold::compression_note(worst, "skin triangle", "group")
+        ));
     }
     let extent = range[0].unsigned_abs().max(range[1].unsigned_abs()) as f64 * unit;
     let tolerance = entry.tolerance * extent;
@@ -774,6 +764,7 @@ fn guard_folds(
         .map(|(i, _)| i);
     let before: Vec<f64> = rot.group.iter().map(|g| g.weight).collect();
     let mut worst = 0.0f64;
+    let thetas: Vec<f64> = ends.iter().map(|f| rot.law.theta(*f)).collect();
     for &m in skin_meshes {
         let Some(g) = ctx.mesh(m) else { continue };
         let mut row = vec![usize::MAX; g.world.len()];
@@ -865,7 +856,6 @@ fn guard_folds(
                 restore(rot, &guarded);
             }
         }
-        let thetas: Vec<f64> = ends.iter().map(|f| rot.law.theta(*f)).collect();
         for (t, _) in tris.iter().zip(&sheet).filter(|(_, s)| !**s) {
             let (p, w) = (
                 t.map(|v| rot.group[v].world),
