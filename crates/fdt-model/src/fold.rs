@@ -400,6 +400,10 @@ pub fn blend_on_surface(
     }
     let mut check: Vec<u32> = (0..tris.len() as u32).collect();
     let mut queued = vec![false; tris.len()];
+    // A row's next step, tested and not taken yet, with its blend parameter: the projection is
+    // the costly part of a step, and a step depends only on the row and the parameter, so a
+    // row turned down in one round is tested again on the same path in the next.
+    let mut tested: Vec<Option<(f64, Vec<DVec3>)>> = vec![None; ids.len()];
     for _ in 0..rounds {
         let mut bump = vec![false; ids.len()];
         let bumpable = |v: usize| {
@@ -430,17 +434,23 @@ pub fn blend_on_surface(
             for r in 0..ids.len() {
                 if bump[r] {
                     let l = (lambda[r] + BLEND_STEP).min(top);
-                    let o = original[r].as_deref().unwrap_or(&paths[r]);
-                    let step = if l <= 1.0 {
-                        along_surface(o, &safe[r], l, |d| project(r, d))
-                    } else if let Some(p) = on_surface(&mut projected, safe, surface, r) {
-                        off_surface(p, &safe[r], l)
-                    } else {
-                        bump[r] = false;
+                    if tested[r].as_ref().is_none_or(|(at, _)| *at != l) {
+                        let o = original[r].as_deref().unwrap_or(&paths[r]);
+                        let step = if l <= 1.0 {
+                            along_surface(o, &safe[r], l, |d| project(r, d))
+                        } else if let Some(p) = on_surface(&mut projected, safe, surface, r) {
+                            off_surface(p, &safe[r], l)
+                        } else {
+                            bump[r] = false;
+                            continue;
+                        };
+                        tested[r] = Some((l, step));
+                    }
+                    let Some((_, step)) = &tested[r] else {
                         continue;
                     };
                     let now = row_tilt(positions, &row, paths, &tris, &of_row[r], r, None);
-                    let next = row_tilt(positions, &row, paths, &tris, &of_row[r], r, Some(&step));
+                    let next = row_tilt(positions, &row, paths, &tris, &of_row[r], r, Some(step));
                     bump[r] = next.no_worse_than(now);
                 }
             }
@@ -465,7 +475,9 @@ pub fn blend_on_surface(
                 continue;
             };
             let o = original[r].get_or_insert_with(|| path.clone());
-            if l <= 1.0 {
+            if let Some((_, step)) = tested.get_mut(r).and_then(Option::take) {
+                *path = step;
+            } else if l <= 1.0 {
                 *path = along_surface(o, s, l, |d| project(r, d));
             } else if let Some(p) = on_surface(&mut projected, safe, surface, r) {
                 *path = off_surface(p, s, l);

@@ -30,6 +30,9 @@ pub struct Surface {
     pub triangles: Vec<[u32; 3]>,
     /// |n·z| of each triangle's unit normal: 1 facing the viewer, 0 seen edge-on.
     pub facing: Vec<f64>,
+    /// Each triangle's corners side by side: the queries read them for every triangle they
+    /// test, and gathering three positions by index costs more than the test.
+    corners: Vec<[DVec3; 3]>,
     grid: Grid,
     near: NearTree,
     /// 10⁻⁵ of the extent: the margin of the grid's and [`Surface::triangles_in_box`]'s boxes.
@@ -174,6 +177,15 @@ struct NearNode {
 }
 
 impl NearNode {
+    /// The square of the distance from `p` to this node's box: a lower bound of
+    /// [`NearNode::lower_bound`]'s square, at a third of its cost.
+    fn box_distance_squared(&self, p: DVec3) -> f64 {
+        (self.lo - p)
+            .max(p - self.hi)
+            .max(DVec3::ZERO)
+            .length_squared()
+    }
+
     /// A lower bound of the distance from `p` to every triangle below this node.
     fn lower_bound(&self, p: DVec3) -> f64 {
         let boxed = (self.lo - p).max(p - self.hi).max(DVec3::ZERO).length();
@@ -333,10 +345,15 @@ impl Surface {
                 1.0
             };
         let near = NearTree::new(positions, triangles, near_pad.max(f64::MIN_POSITIVE));
+        let corners = triangles
+            .iter()
+            .map(|t| t.map(|v| positions.get(v as usize).copied().unwrap_or(DVec3::NAN)))
+            .collect();
         Surface {
             positions: positions.to_vec(),
             triangles: triangles.to_vec(),
             facing,
+            corners,
             grid,
             near,
             pad,
@@ -348,8 +365,7 @@ impl Surface {
     }
 
     fn corners(&self, t: u32) -> [DVec3; 3] {
-        let tri = self.triangles[t as usize];
-        tri.map(|v| self.positions[v as usize])
+        self.corners[t as usize]
     }
 
     /// Triangles whose boxes, padded by 10⁻⁵ of the surface's extent, meet the box `lo..hi`,
@@ -424,10 +440,17 @@ impl Surface {
                 }
                 continue;
             }
+            // A child whose box is already beyond the bound is not pushed (the bound only
+            // shrinks, so it would be skipped when popped); the boxes are padded well beyond
+            // the rounding of the squares.
             let kids = [n.first, n.first + 1].map(|k| {
-                let d = nodes
-                    .get(k as usize)
-                    .map_or(f64::INFINITY, |c| c.lower_bound(p));
+                let d = nodes.get(k as usize).map_or(f64::INFINITY, |c| {
+                    if c.box_distance_squared(p) > bound * bound {
+                        f64::INFINITY
+                    } else {
+                        c.lower_bound(p)
+                    }
+                });
                 (d, k)
             });
             // The nearer child on top, so it is searched first.
@@ -436,8 +459,11 @@ impl Surface {
             } else {
                 (kids[1], kids[0])
             };
-            stack.push(far);
-            stack.push(near);
+            for kid in [far, near] {
+                if kid.0 <= bound {
+                    stack.push(kid);
+                }
+            }
         }
         best
     }
