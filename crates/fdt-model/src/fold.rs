@@ -150,10 +150,11 @@ pub fn limit_weights(
         |r, w, pushes| {
             let tri = &idx[r];
             let f = &frees[r];
+            let wt = tri.map(|i| w[i]);
             let mut verdict = Verdict::default();
             let range = r * nd..(r + 1) * nd;
             for (s, &denom) in slopes[range.clone()].iter().zip(&denoms[range]) {
-                let val: f64 = (0..3).map(|k| w[tri[k]] * s[k]).sum();
+                let val: f64 = (0..3).map(|k| wt[k] * s[k]).sum();
                 if val >= -limit {
                     continue;
                 }
