@@ -188,7 +188,13 @@ impl NearNode {
 
     /// A lower bound of the distance from `p` to every triangle below this node.
     fn lower_bound(&self, p: DVec3) -> f64 {
-        let boxed = (self.lo - p).max(p - self.hi).max(DVec3::ZERO).length();
+        self.lower_bound_beyond_box(p, self.box_distance_squared(p))
+    }
+
+    /// [`NearNode::lower_bound`] given the box's squared distance `box_squared`, for a caller
+    /// that has it already.
+    fn lower_bound_beyond_box(&self, p: DVec3, box_squared: f64) -> f64 {
+        let boxed = box_squared.sqrt();
         let h = self.normal.dot(p);
         let along = (self.slab[0] - h).max(h - self.slab[1]).max(0.0);
         let r = p - self.centre;
@@ -445,10 +451,11 @@ impl Surface {
             // the rounding of the squares.
             let kids = [n.first, n.first + 1].map(|k| {
                 let d = nodes.get(k as usize).map_or(f64::INFINITY, |c| {
-                    if c.box_distance_squared(p) > bound * bound {
+                    let box_squared = c.box_distance_squared(p);
+                    if box_squared > bound * bound {
                         f64::INFINITY
                     } else {
-                        c.lower_bound(p)
+                        c.lower_bound_beyond_box(p, box_squared)
                     }
                 });
                 (d, k)
