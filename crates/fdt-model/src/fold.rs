@@ -521,14 +521,16 @@ pub fn blend_on_surface(
             lambda[r] = 1.0;
         }
     }
+    let off_skin = if has_projection { 1.0 } else { 0.0 };
     Blended {
         changed: lambda.iter().filter(|l| **l > 0.0).count(),
         stepped_off,
+        off: (0..ids.len()).filter(|&r| lambda[r] > off_skin).collect(),
     }
 }
 
 /// What [`blend_on_surface`] did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Blended {
     /// Vertices blended (any step).
     pub changed: usize,
@@ -536,6 +538,9 @@ pub struct Blended {
     /// fallback; without a projection, all of them), including any that went back onto it
     /// because leaving bought nothing.
     pub stepped_off: usize,
+    /// The rows whose paths end off the surface, towards their fallback (without a
+    /// projection, every row blended), in row order.
+    pub off: Vec<usize>,
 }
 
 /// The least orientation `n·n′/|n|²` [`unfold_paths`] leaves a triangle: clear of the fold.
@@ -575,6 +580,7 @@ pub fn unfold_paths(
     let unchanged = Unfolded {
         changed: 0,
         turned: before,
+        chords: Vec::new(),
     };
     if before == 0 {
         return unchanged;
@@ -613,6 +619,7 @@ pub fn unfold_paths(
     let unfolded = Unfolded {
         changed: scaled.len(),
         turned: after,
+        chords: scaled.clone(),
     };
     let Some(project) = project else {
         return unfolded;
@@ -660,6 +667,7 @@ pub fn unfold_paths(
         return Unfolded {
             changed: unfolded.changed,
             turned,
+            chords: Vec::new(),
         };
     }
     for (&r, c) in scaled.iter().zip(chords) {
@@ -670,12 +678,14 @@ pub fn unfold_paths(
 
 /// What [`unfold_paths`] did: how many paths it scaled, and how many triangles the paths
 /// still turn over at some border.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Unfolded {
     /// Paths changed.
     pub changed: usize,
     /// Triangles (outside `skip`) still turned over at some border.
     pub turned: usize,
+    /// The rows whose scaled paths stay chords (none went back onto a surface), in row order.
+    pub chords: Vec<usize>,
 }
 
 /// The row of each mesh vertex among `ids` (the last, for a vertex listed twice), or
@@ -1479,6 +1489,7 @@ mod tests {
             projection::STALL_ROUNDS,
         );
         assert_eq!((scaled.changed, scaled.turned), (1, 0));
+        assert_eq!(scaled.chords, [1], "the scaled path is a chord");
         assert!(chords[1][1].z > 0.0, "the chord leaves the plane");
         let flat = |_: usize, v: DVec3| v.with_z(0.0);
         let put = unfold_paths(
@@ -1491,7 +1502,8 @@ mod tests {
             Some(&flat),
             projection::STALL_ROUNDS,
         );
-        assert_eq!(put, scaled);
+        assert_eq!((put.changed, put.turned), (scaled.changed, scaled.turned));
+        assert!(put.chords.is_empty(), "back on the plane, no chord is left");
         assert_eq!(on_plane[1][1], chords[1][1].with_z(0.0));
         // A "surface" whose nearest point undoes the scaling would fold again: the chords stay.
         let mut kept = vec![vec![DVec3::ZERO; 2]; p.len()];
@@ -1507,7 +1519,7 @@ mod tests {
             Some(&back),
             projection::STALL_ROUNDS,
         );
-        assert_eq!(put, scaled);
+        assert_eq!(put, scaled, "the chords stay, and say so");
         assert_eq!(kept, chords);
     }
 
@@ -1551,6 +1563,7 @@ mod tests {
         );
         assert_eq!(on_skin, original);
         assert_eq!(stayed.stepped_off, 0);
+        assert!(stayed.off.is_empty(), "nothing ends off the surface");
         let lifted = |paths: &[Vec<DVec3>]| paths.iter().map(|p| p[1].x / d.x).collect::<Vec<_>>();
         assert!(flips(&p, &t, &lifted(&on_skin), d) > 0);
         let left = blend_on_surface(
@@ -1567,6 +1580,11 @@ mod tests {
         assert_eq!(flips(&p, &t, &lifted(&paths), d), 0);
         assert!(left.stepped_off > 0 && left.stepped_off <= left.changed);
         assert_ne!(paths[1], original[1], "the vertex left its stuck place");
+        assert!(
+            left.off.contains(&1),
+            "and says it ends off the surface: {:?}",
+            left.off
+        );
     }
 
     #[test]

@@ -69,5 +69,5 @@ pub use compile::{
     CompileOptions, Compiled, FapCoverage, FapOutput, NotImplemented, Note, compile, in_pool,
 };
 pub use context::{Context, MeshGeom};
-pub use provenance::{FapProvenance, Provenance, Target, VertexWhy, Why};
+pub use provenance::{FapProvenance, OffSkin, Provenance, Target, VertexWhy, Why};
 pub use region::{Region, RegionVertex};

@@ -2,7 +2,7 @@
 
 use fdt_semantics::FpId;
 use fdt_semantics::fap_impl::MoveKind;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Serialises a shared list as the list itself (as a `Vec` would be).
@@ -23,6 +23,10 @@ pub enum Why {
     Weighted {
         /// The weight, in (0, 1].
         weight: f64,
+        /// Where a slide's vertex leaves the skin, what the fold guards made it do instead
+        /// (`None`: it stays on the skin, or the FAP does not slide).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        off_skin: Option<OffSkin>,
     },
     /// Its object moves rigidly with the FP (the lower teeth with the jaw).
     Rigid {
@@ -44,6 +48,48 @@ pub enum Why {
         #[serde(serialize_with = "shared_list")]
         faps: Arc<[(u8, f64)]>,
     },
+}
+
+/// Why a sliding vertex's path leaves the neutral skin: what the fold guards
+/// ([`crate::fold`]) made it do where its path on the skin would turn a triangle over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OffSkin {
+    /// It follows the FP's depth change by its weight, where the skin's depth would turn a
+    /// triangle over ([`crate::fold::blend_on_surface`]).
+    FollowsDepth,
+    /// Its path is scaled down, a chord off the skin, where a triangle still turned over
+    /// ([`crate::fold::unfold_paths`]).
+    Scaled,
+    /// The whole region follows the FP by weight, depth included: the FP sits in a recess of
+    /// the frontal view, or the region's paths on the skin still turned triangles over.
+    FollowsFp,
+}
+
+impl OffSkin {
+    /// In a few words, for the report's findings.
+    pub fn short(self) -> &'static str {
+        match self {
+            OffSkin::FollowsDepth => "it follows the FP's depth by its weight",
+            OffSkin::Scaled => "its path is scaled down, off the skin",
+            OffSkin::FollowsFp => "its region follows the FP by weight",
+        }
+    }
+
+    /// In words, for `explain`.
+    pub fn describe(self) -> &'static str {
+        match self {
+            OffSkin::FollowsDepth => {
+                "follows the FP's depth by its weight, where the skin's depth would fold a triangle"
+            }
+            OffSkin::Scaled => {
+                "its path is scaled down, off the skin, where a triangle still folded"
+            }
+            OffSkin::FollowsFp => {
+                "its region follows the FP by weight, depth included, not the skin"
+            }
+        }
+    }
 }
 
 /// A table target's name, shared by all the entries of one table (a dense scan has millions).
@@ -199,7 +245,10 @@ mod tests {
             p.vertices.push(VertexWhy {
                 target,
                 vertex,
-                why: Why::Weighted { weight: 0.5 },
+                why: Why::Weighted {
+                    weight: 0.5,
+                    off_skin: None,
+                },
             });
         }
         p.sort();

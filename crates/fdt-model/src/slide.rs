@@ -34,7 +34,7 @@
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
 use crate::fold;
-use crate::provenance::{FapProvenance, Target, VertexWhy, Why};
+use crate::provenance::{FapProvenance, OffSkin, Target, VertexWhy, Why};
 use crate::region::{self, RegionVertex};
 use crate::surface::Surface;
 use crate::table::mesh_table;
@@ -573,6 +573,27 @@ pub fn limited_depths(path: &Path, borders: &[i32], unit: f64) -> Vec<f64> {
 
 /// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
 /// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
+/// Per row, how its path leaves the skin after a blend and the last check: off it towards the
+/// FP's depth where the blend left it, a chord where the check scaled it and left it so.
+fn off_skin_rows(
+    rows: usize,
+    blend: &fold::Blended,
+    unfold: &fold::Unfolded,
+) -> Vec<Option<OffSkin>> {
+    let mut off = vec![None; rows];
+    for &r in &unfold.chords {
+        if let Some(o) = off.get_mut(r) {
+            *o = Some(OffSkin::Scaled);
+        }
+    }
+    for &r in &blend.off {
+        if let Some(o) = off.get_mut(r) {
+            *o = Some(OffSkin::FollowsDepth);
+        }
+    }
+    off
+}
+
 fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -> f64 {
     let s = g.surface();
     let mut worst = 0.0f64;
@@ -881,7 +902,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let first = blend(&mut surface_paths, &exact_z, true);
         // Vertices blended, the triangles the chosen paths still turn over (as
         // `unfold_paths` counted them), and whether their blend left the skin.
-        let (blended, on_skin, left_skin) = match steady {
+        let (blended, on_skin, left_skin, mut off) = match steady {
             Some(mut steady) => {
                 let second = blend(&mut steady, &steady_z, true);
                 if same_bits(&steady, &surface_paths) {
@@ -894,19 +915,26 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                         second.changed + left.changed,
                         left.turned,
                         second.stepped_off > 0,
+                        off_skin_rows(ids.len(), &second, &left),
                     )
                 } else {
                     let left = unfold(&mut surface_paths);
                     let (changed, turned) = (first.changed + left.changed, left.turned);
+                    let off1 = off_skin_rows(ids.len(), &first, &left);
                     let left = unfold(&mut steady);
                     let (c2, t2) = (second.changed + left.changed, left.turned);
                     // It keeps the region on the skin; it is kept when it turns no more
                     // triangles.
                     if t2 <= turned && departs(&steady) <= departs(&surface_paths) {
                         surface_paths = steady;
-                        (c2, t2, second.stepped_off > 0)
+                        (
+                            c2,
+                            t2,
+                            second.stepped_off > 0,
+                            off_skin_rows(ids.len(), &second, &left),
+                        )
                     } else {
-                        (changed, turned, first.stepped_off > 0)
+                        (changed, turned, first.stepped_off > 0, off1)
                     }
                 }
             }
@@ -916,6 +944,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     first.changed + left.changed,
                     left.turned,
                     first.stepped_off > 0,
+                    off_skin_rows(ids.len(), &first, &left),
                 )
             }
         };
@@ -925,7 +954,8 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         // stays on the skin, not 19 % of the displacement off it.
         let (blended, on_skin) = match skin_only.filter(|_| left_skin) {
             Some(mut alt) => {
-                let c = blend(&mut alt, &exact_z, false).changed;
+                let alt_blend = blend(&mut alt, &exact_z, false);
+                let c = alt_blend.changed;
                 let left = unfold(&mut alt);
                 let tilt = |paths: &[Vec<DVec3>]| {
                     fold::least_cosine_by_paths(&g.face, &g.triangles, &ids, paths, skip)
@@ -935,6 +965,7 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     && departs(&alt) < departs(&surface_paths)
                 {
                     surface_paths = alt;
+                    off = off_skin_rows(ids.len(), &alt_blend, &left);
                     (c + left.changed, left.turned)
                 } else {
                     (blended, on_skin)
@@ -954,7 +985,11 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             if left < on_skin {
                 surface_paths = by_weight;
                 followed.push((on_skin, left));
+                off = vec![Some(OffSkin::FollowsFp); ids.len()];
             }
+        }
+        if rigid {
+            off = vec![Some(OffSkin::FollowsFp); ids.len()];
         }
         // To world directions in place: the table is made from these.
         let mut paths = surface_paths;
@@ -964,10 +999,17 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
             }
         }
         if let Some(t) = mesh_table(g, &borders, &ids, &paths) {
-            // Each vertex's weight by index (the first entry of a vertex, as a search would).
+            // Each vertex's weight by index (the first entry of a vertex, as a search would),
+            // and how its path leaves the skin (its last row, as the table has it).
             let mut weight_of: BTreeMap<u32, f64> = BTreeMap::new();
             for v in verts {
                 weight_of.entry(v.vertex).or_insert(v.weight);
+            }
+            let mut off_of: Vec<Option<OffSkin>> = vec![None; g.face.len()];
+            for (r, &v) in ids.iter().enumerate() {
+                if let Some(o) = off_of.get_mut(v as usize) {
+                    *o = off.get(r).copied().flatten();
+                }
             }
             let target = Target::from(t.target.as_str());
             for &i in &t.indices {
@@ -975,7 +1017,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
                     Why::FeaturePoint { fp: reg.fp }
                 } else {
                     let w = weight_of.get(&i).copied().unwrap_or(0.0);
-                    Why::Weighted { weight: w }
+                    Why::Weighted {
+                        weight: w,
+                        off_skin: off_of.get(i as usize).copied().flatten(),
+                    }
                 };
                 prov.vertices.push(VertexWhy {
                     target: target.clone(),

@@ -66,7 +66,10 @@ pub fn build(ctx: &Context, fap: u8, entry: &FapImpl) -> Result<FapOutput, NotIm
         let why = if (v.mesh, v.vertex) == reg.fp_vertex {
             Why::FeaturePoint { fp: reg.fp }
         } else {
-            Why::Weighted { weight: v.weight }
+            Why::Weighted {
+                weight: v.weight,
+                off_skin: None,
+            }
         };
         put((v.mesh, v.vertex), v.weight, why);
     }

@@ -442,7 +442,7 @@ fn provenance_says_why_a_vertex_moves() {
     // Vertex 15 lies in the lower lip's band, between the inner contour and the outer (FP 8.2,
     // vertex 17), which FAP 5 leaves to raise_b_midlip_o (fdt_model::lip_band).
     match c.provenance.why(5, 1, target, 15) {
-        Some(fdt_model::Why::Weighted { weight }) => assert!(*weight > 0.0 && *weight < 1.0),
+        Some(fdt_model::Why::Weighted { weight, .. }) => assert!(*weight > 0.0 && *weight < 1.0),
         other => panic!("vertex 15 under FAP 5: {other:?}"),
     }
     assert_eq!(c.provenance.why(5, 1, target, 17), None);
@@ -451,6 +451,49 @@ fn provenance_says_why_a_vertex_moves() {
         Some(fdt_model::Why::FeaturePoint { fp }) if fp.to_string() == "8.2"
     ));
     assert_eq!(c.provenance.why(5, 1, target, 13), None);
+}
+
+/// Where a sliding vertex leaves the skin, the provenance says what the fold guards made it do
+/// instead (docs/report.md, "The shipped models' standing warnings"), and the report names it.
+#[test]
+fn provenance_says_where_a_sliding_vertex_leaves_the_skin() {
+    use fdt_model::{OffSkin, Why};
+    let c = common::mediapipe_compiled();
+    let target = "mediapipe-face";
+    let off = |fap: u8, v: u32| match c.provenance.why(fap, 1, target, v) {
+        Some(Why::Weighted { off_skin, .. }) => *off_skin,
+        other => panic!("vertex {v} under FAP {fap}: {other:?}"),
+    };
+    // The upper lip lowered across its curl: vertex 11 (81 % of the displacement off the
+    // neutral surface at 300) follows the FP's depth, where the skin's depth would fold it.
+    assert_eq!(off(4, 11), Some(OffSkin::FollowsDepth));
+    // The inner lip corner sits in a recess: its whole region follows it by weight.
+    let rec = c.provenance.faps.iter().find(|p| p.fap == 6).unwrap();
+    let weighted: Vec<Option<OffSkin>> = rec
+        .vertices
+        .iter()
+        .filter_map(|v| match &v.why {
+            Why::Weighted { off_skin, .. } => Some(*off_skin),
+            _ => None,
+        })
+        .collect();
+    assert!(weighted.len() > 50);
+    assert!(weighted.iter().all(|o| *o == Some(OffSkin::FollowsFp)));
+    // The middle brow meets the bar: nothing of its region leaves the skin by the guards.
+    let rec = c.provenance.faps.iter().find(|p| p.fap == 33).unwrap();
+    assert!(rec.vertices.iter().all(|v| !matches!(
+        v.why,
+        Why::Weighted {
+            off_skin: Some(_),
+            ..
+        }
+    )));
+    // Translations have no skin to leave.
+    let rec = c.provenance.faps.iter().find(|p| p.fap == 39).unwrap();
+    assert!(rec.vertices.iter().all(|v| matches!(
+        v.why,
+        Why::Weighted { off_skin: None, .. } | Why::FeaturePoint { .. }
+    )));
 }
 
 /// A closed mouth drawn as one seam with separate vertices for each lip: the small head's

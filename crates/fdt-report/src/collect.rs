@@ -9,7 +9,7 @@ use crate::gate::{self, Gate};
 use crate::model::*;
 use fdt_model::metrics;
 use fdt_model::region;
-use fdt_model::{Compiled, Context};
+use fdt_model::{Compiled, Context, FapProvenance, Why};
 use fdt_scene::MeshId;
 use fdt_semantics::fap_impl::{FapImpl, MoveKind, Side, WeightFn};
 use fdt_semantics::{FaceModel, FpId, FpSource};
@@ -287,6 +287,7 @@ fn departed_vertices(
     ctx: &Context,
     departed: &BTreeMap<(MeshId, u32), f64>,
     limit: f64,
+    prov: Option<&FapProvenance>,
 ) -> Departed {
     let mut over: Vec<(&(MeshId, u32), &f64)> =
         departed.iter().filter(|(_, d)| **d > limit).collect();
@@ -299,10 +300,25 @@ fn departed_vertices(
             .take(EXAMPLES)
             .map(|((m, v), d)| {
                 let g = ctx.mesh(*m);
+                let target = g.map_or("?", |g| g.target.as_str());
+                let off_skin = prov
+                    .and_then(|p| {
+                        p.vertices
+                            .binary_search_by(|e| {
+                                e.target.as_str().cmp(target).then(e.vertex.cmp(v))
+                            })
+                            .ok()
+                            .map(|i| &p.vertices[i].why)
+                    })
+                    .and_then(|why| match why {
+                        Why::Weighted { off_skin, .. } => *off_skin,
+                        _ => None,
+                    });
                 DepartedVertex {
-                    vertex: format!("{}:{v}", g.map_or("?", |g| g.target.as_str())),
+                    vertex: format!("{target}:{v}"),
                     departure: **d,
                     on_border: g.is_some_and(|g| metrics::on_open_border(g, *v)),
+                    off_skin,
                 }
             })
             .collect(),
@@ -412,7 +428,7 @@ fn measure_fap(env: &Env, cov: &fdt_model::FapCoverage) -> (FapReport, BTreeSet<
     r.checks.flips = Some(flips);
     if entry.kind == MoveKind::Slide {
         r.checks.surface_departure = Some(departed.values().copied().fold(0.0, f64::max));
-        r.checks.departed = Some(departed_vertices(ctx, &departed, env.limit));
+        r.checks.departed = Some(departed_vertices(ctx, &departed, env.limit, prov));
     }
     // A rotated FP moves along an arc: only its driven coordinate is judged, not the chord's
     // movement across the axis; only a sliding FP must stay on the surface.

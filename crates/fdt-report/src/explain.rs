@@ -150,7 +150,7 @@ pub fn explain(model: &FaceModel, compiled: &Compiled, q: &Query) -> Result<Expl
         };
         let weight = match why {
             Why::FeaturePoint { .. } | Why::Rigid { .. } => Some(1.0),
-            Why::Weighted { weight } | Why::Rotated { weight } => Some(*weight),
+            Why::Weighted { weight, .. } | Why::Rotated { weight } => Some(*weight),
             Why::Combined { .. } | Why::Opening => None,
         };
         let displacement = match entry {
@@ -357,7 +357,7 @@ pub fn to_text(e: &Explanation) -> String {
         }
         let why = match (&m.why, &m.transform) {
             (Some(Why::FeaturePoint { fp }), _) => format!("it is the FAP's feature point {fp}"),
-            (Some(Why::Weighted { weight }), _) => format!("in the region, weight {weight:.4}"),
+            (Some(Why::Weighted { weight, .. }), _) => format!("in the region, weight {weight:.4}"),
             (Some(Why::Rigid { role }), _) => format!("moves rigidly with the {role}"),
             (Some(Why::Rotated { weight }), _) => {
                 format!("turns with the group, {weight:.4} of the angle")
@@ -376,6 +376,12 @@ pub fn to_text(e: &Explanation) -> String {
             m.name,
             m.kind.as_deref().unwrap_or("-")
         );
+        if let Some(Why::Weighted {
+            off_skin: Some(o), ..
+        }) = &m.why
+        {
+            let _ = writeln!(s, "    off the skin: {}", o.describe());
+        }
         if !m.region.is_empty() {
             let _ = writeln!(s, "    region: {}", m.region);
         }

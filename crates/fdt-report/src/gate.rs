@@ -431,16 +431,23 @@ fn departed_words(d: &crate::model::Departed) -> String {
     let Some(w) = d.worst.first() else {
         return String::new();
     };
+    let why: Vec<&str> = [
+        w.on_border.then_some("on the mesh's open border"),
+        w.off_skin.map(|o| o.short()),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     format!(
         "; {} {} by more than {}, the worst {}{}",
         d.over,
         if d.over == 1 { "vertex" } else { "vertices" },
         percent(d.limit),
         w.vertex,
-        if w.on_border {
-            " (on the mesh's open border)"
+        if why.is_empty() {
+            String::new()
         } else {
-            ""
+            format!(" ({})", why.join("; "))
         }
     )
 }

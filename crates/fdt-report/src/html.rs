@@ -522,10 +522,12 @@ fn departure_cell(c: &Checks, limit: f64, fail: &str) -> String {
                 .iter()
                 .map(|w| {
                     format!(
-                        "{} {}{}",
+                        "{} {}{}{}",
                         w.vertex,
                         percent(w.departure),
-                        if w.on_border { " (border)" } else { "" }
+                        if w.on_border { " (border)" } else { "" },
+                        w.off_skin
+                            .map_or(String::new(), |o| format!(" ({})", o.short()))
                     )
                 })
                 .collect();

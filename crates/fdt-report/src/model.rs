@@ -1,6 +1,7 @@
 //! The report's data model: what the JSON output holds, field for field (schema
 //! [`SCHEMA`], documented in `docs/report.md`).
 
+use fdt_model::OffSkin;
 use serde::{Deserialize, Serialize};
 
 /// The schema name and version written in every JSON report's `schema` field. A change that
@@ -234,6 +235,11 @@ pub struct DepartedVertex {
     /// It lies on an open border of its mesh (moved outwards, it leaves the mesh, which no
     /// surface continues).
     pub on_border: bool,
+    /// What the fold guards made its path do instead of following the skin, as the table's
+    /// provenance says (`None`: the slide's own placement, on the skin wherever frontal
+    /// localisation can put it; the FAP's FP).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub off_skin: Option<OffSkin>,
 }
 
 /// A count of offending vertices, with the first few named.

@@ -335,7 +335,7 @@ fn fap_weights(
             };
             let w = match &v.why {
                 Why::FeaturePoint { .. } | Why::Rigid { .. } => 1.0,
-                Why::Weighted { weight } | Why::Rotated { weight } => *weight,
+                Why::Weighted { weight, .. } | Why::Rotated { weight } => *weight,
                 Why::Combined { .. } | Why::Opening => 1.0,
             };
             out.push(((m, v.vertex), w));

@@ -469,6 +469,7 @@ fn the_departure_check_counts_and_names_the_vertices_over_its_limit() {
                 vertex: "Skin:5".into(),
                 departure: 0.5,
                 on_border: true,
+                off_skin: None,
             }],
         }),
         ..Checks::default()
