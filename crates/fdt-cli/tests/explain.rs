@@ -1,6 +1,7 @@
 //! `fdt-build explain` on the small test head: which FAPs move a vertex, with what weight and
 //! why, for a lip FP, an upper-lid FP, a centroid FP, an eyeball vertex and a corner of the
-//! mask; and clear errors for names the model does not have.
+//! mask; and clear errors for names the model does not have. On the MediaPipe face: a lip
+//! vertex that the fold guards move off the skin, and how.
 
 use assert_cmd::Command;
 use std::path::{Path, PathBuf};
@@ -112,4 +113,47 @@ fn unknown_names_and_bad_queries_are_explained() {
         Some(2),
         "one of --vertex and --fp is required"
     );
+}
+
+/// On the MediaPipe face the upper lip lowered by FAP 4 crosses the lip's curl: its vertex 11
+/// follows the FP's depth by its weight rather than the skin, and `explain` says so under that
+/// FAP (docs/report.md, "The shipped models' standing warnings"), in text and in JSON.
+#[test]
+fn a_vertex_the_fold_guards_move_off_the_skin_says_how() {
+    let r = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let run = |format: &str| {
+        let o = Command::cargo_bin("fdt-build")
+            .unwrap()
+            .arg("explain")
+            .arg(r.join("models/mediapipe-face/mediapipe-face.obj"))
+            .arg(r.join("models/mediapipe-face/semantics.toml"))
+            .args(["--vertex", "mediapipe-face:11", "--format", format])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    let text = run("text");
+    let fap4 = text
+        .split("\n  FAP ")
+        .find(|s| s.starts_with("4 lower_t_midlip"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        fap4.contains("off the skin: follows the FP's depth by its weight"),
+        "{fap4}"
+    );
+    // A translation has no skin to leave.
+    let fap17 = text
+        .split("\n  FAP ")
+        .find(|s| s.starts_with("17 push_t_lip"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(!fap17.contains("off the skin"), "{fap17}");
+    let doc: serde_json::Value = serde_json::from_str(&run("json")).unwrap();
+    let m = doc["moved_by"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["fap"] == 4)
+        .unwrap();
+    assert_eq!(m["why"]["off_skin"], "follows_depth");
 }
