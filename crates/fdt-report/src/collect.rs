@@ -301,24 +301,21 @@ fn departed_vertices(
             .map(|((m, v), d)| {
                 let g = ctx.mesh(*m);
                 let target = g.map_or("?", |g| g.target.as_str());
-                let off_skin = prov
-                    .and_then(|p| {
-                        p.vertices
-                            .binary_search_by(|e| {
-                                e.target.as_str().cmp(target).then(e.vertex.cmp(v))
-                            })
-                            .ok()
-                            .map(|i| &p.vertices[i].why)
-                    })
-                    .and_then(|why| match why {
-                        Why::Weighted { off_skin, .. } => *off_skin,
-                        _ => None,
-                    });
+                let why = prov.and_then(|p| {
+                    p.vertices
+                        .binary_search_by(|e| e.target.as_str().cmp(target).then(e.vertex.cmp(v)))
+                        .ok()
+                        .map(|i| &p.vertices[i].why)
+                });
                 DepartedVertex {
                     vertex: format!("{target}:{v}"),
                     departure: **d,
                     on_border: g.is_some_and(|g| metrics::on_open_border(g, *v)),
-                    off_skin,
+                    off_skin: match why {
+                        Some(Why::Weighted { off_skin, .. }) => *off_skin,
+                        _ => None,
+                    },
+                    feature_point: matches!(why, Some(Why::FeaturePoint { .. })),
                 }
             })
             .collect(),

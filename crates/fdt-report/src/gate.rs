@@ -432,6 +432,7 @@ fn departed_words(d: &crate::model::Departed) -> String {
         return String::new();
     };
     let why: Vec<&str> = [
+        w.feature_point.then_some("the FAP's FP"),
         w.on_border.then_some("on the mesh's open border"),
         w.off_skin.map(|o| o.short()),
     ]

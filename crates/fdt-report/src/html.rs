@@ -522,9 +522,10 @@ fn departure_cell(c: &Checks, limit: f64, fail: &str) -> String {
                 .iter()
                 .map(|w| {
                     format!(
-                        "{} {}{}{}",
+                        "{} {}{}{}{}",
                         w.vertex,
                         percent(w.departure),
+                        if w.feature_point { " (the FP)" } else { "" },
                         if w.on_border { " (border)" } else { "" },
                         w.off_skin
                             .map_or(String::new(), |o| format!(" ({})", o.short()))

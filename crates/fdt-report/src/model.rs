@@ -240,6 +240,10 @@ pub struct DepartedVertex {
     /// localisation can put it; the FAP's FP).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub off_skin: Option<OffSkin>,
+    /// It is the FAP's own feature point (how far it leaves the surface is the `fp-surface`
+    /// check's, with its reason in the modelers' notes).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub feature_point: bool,
 }
 
 /// A count of offending vertices, with the first few named.

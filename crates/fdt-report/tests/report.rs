@@ -470,6 +470,7 @@ fn the_departure_check_counts_and_names_the_vertices_over_its_limit() {
                 departure: 0.5,
                 on_border: true,
                 off_skin: None,
+                feature_point: false,
             }],
         }),
         ..Checks::default()
@@ -483,6 +484,39 @@ fn the_departure_check_counts_and_names_the_vertices_over_its_limit() {
         "{}",
         f[0].message
     );
+    // What the guards made the worst vertex do, from the provenance, and the FP named as such.
+    for (off_skin, feature_point, words) in [
+        (
+            Some(fdt_model::OffSkin::FollowsDepth),
+            false,
+            " (on the mesh's open border; it follows the FP's depth by its weight)",
+        ),
+        (None, true, " (the FAP's FP; on the mesh's open border)"),
+    ] {
+        let c = Checks {
+            surface_departure: Some(0.5),
+            departed: Some(Departed {
+                limit: 0.01,
+                over: 1,
+                worst: vec![DepartedVertex {
+                    vertex: "Skin:5".into(),
+                    departure: 0.5,
+                    on_border: true,
+                    off_skin,
+                    feature_point,
+                }],
+            }),
+            ..Checks::default()
+        };
+        let f = findings(&synthetic(c), &Gate::default());
+        assert!(
+            f[0].message.ends_with(&format!(
+                "1 vertex by more than 1.0 %, the worst Skin:5{words}"
+            )),
+            "{}",
+            f[0].message
+        );
+    }
 }
 
 /// The flips check also says how close a FAP comes to folding: the least orientation of a moved
