@@ -30,6 +30,9 @@
 //! ([`Path::recess`]), takes its region along rather than leave it on skin the FP does not
 //! follow; and a region whose guarded paths on the skin still turn triangles over takes the
 //! rigid paths when they turn fewer.
+//!
+//! Each region vertex's provenance says where the guards took its path off the skin, and how
+//! ([`OffSkin`]): the report names it beside the vertices that depart.
 
 use crate::compile::{FapOutput, NotImplemented};
 use crate::context::{Context, MeshGeom};
@@ -571,8 +574,6 @@ pub fn limited_depths(path: &Path, borders: &[i32], unit: f64) -> Vec<f64> {
     z
 }
 
-/// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
-/// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
 /// Per row, how its path leaves the skin after a blend and the last check: off it towards the
 /// FP's depth where the blend left it, a chord where the check scaled it and left it so.
 fn off_skin_rows(
@@ -594,6 +595,8 @@ fn off_skin_rows(
     off
 }
 
+/// The worst distance of a moved vertex from the neutral surface at any border, as a fraction
+/// of the FP's frontal displacement there (`fp_move`, per border), as the report measures it.
 fn departure(g: &MeshGeom, ids: &[u32], paths: &[Vec<DVec3>], fp_move: &[f64]) -> f64 {
     let s = g.surface();
     let mut worst = 0.0f64;
