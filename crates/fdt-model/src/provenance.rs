@@ -24,7 +24,8 @@ pub enum Why {
         /// The weight, in (0, 1].
         weight: f64,
         /// Where a slide's vertex leaves the skin, what the fold guards made it do instead
-        /// (`None`: it stays on the skin, or the FAP does not slide).
+        /// (`None`: the slide's own placement, on the skin wherever frontal localisation can
+        /// put it; or the FAP does not slide).
         #[serde(skip_serializing_if = "Option::is_none")]
         off_skin: Option<OffSkin>,
     },
