@@ -206,6 +206,15 @@ impl FapProvenance {
         }
     }
 
+    /// Why `vertex` of `target` is in this table, if it is (the vertices sorted, as
+    /// [`FapProvenance::sort`] leaves them).
+    pub fn why(&self, target: &str, vertex: u32) -> Option<&Why> {
+        self.vertices
+            .binary_search_by(|v| v.target.as_str().cmp(target).then(v.vertex.cmp(&vertex)))
+            .ok()
+            .map(|i| &self.vertices[i].why)
+    }
+
     /// Sorts the vertices by (target, vertex) so output does not depend on how they were found.
     pub fn sort(&mut self) {
         self.vertices
@@ -223,14 +232,10 @@ pub struct Provenance {
 impl Provenance {
     /// Why `vertex` of `target` moves under FAP `fap` (and `high_level_select`), if it does.
     pub fn why(&self, fap: u8, high_level_select: u8, target: &str, vertex: u32) -> Option<&Why> {
-        let rec = self
-            .faps
+        self.faps
             .iter()
-            .find(|r| r.fap == fap && r.high_level_select == high_level_select)?;
-        rec.vertices
-            .binary_search_by(|v| v.target.as_str().cmp(target).then(v.vertex.cmp(&vertex)))
-            .ok()
-            .map(|i| &rec.vertices[i].why)
+            .find(|r| r.fap == fap && r.high_level_select == high_level_select)?
+            .why(target, vertex)
     }
 }
 

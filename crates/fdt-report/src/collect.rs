@@ -301,12 +301,7 @@ fn departed_vertices(
             .map(|((m, v), d)| {
                 let g = ctx.mesh(*m);
                 let target = g.map_or("?", |g| g.target.as_str());
-                let why = prov.and_then(|p| {
-                    p.vertices
-                        .binary_search_by(|e| e.target.as_str().cmp(target).then(e.vertex.cmp(v)))
-                        .ok()
-                        .map(|i| &p.vertices[i].why)
-                });
+                let why = prov.and_then(|p| p.why(target, *v));
                 DepartedVertex {
                     vertex: format!("{target}:{v}"),
                     departure: **d,
