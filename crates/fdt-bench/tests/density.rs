@@ -250,8 +250,10 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
 /// weight guard stalls with a fold it now tries looser limits (`region::LOOSER_LADDER`): the
 /// brows' and lip corners' regions here change, their range ends fold no more than before (none),
 /// the anger expression's 2 folded triangles go, and fear gains 4 triangle-frames (`play`: 182),
-/// where the 30k face's streams fold 472, 861 and 13 892 → 359, 278 and 13 357.
-const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 192)];
+/// where the 30k face's streams fold 472, 861 and 13 892 → 359, 278 and 13 357. Where an inner
+/// lip FAP's guard stalls on the lip's curl it now keeps off the lip band (`region::hold_band`):
+/// fear 188 → 168 here (`play`: 182 → 165), the 30k face's 359, 278, 13 357 → 180, 116, 11 876.
+const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 168)];
 
 #[test]
 fn the_xface_streams_on_the_5k_face_fold_at_most_the_known_triangles() {

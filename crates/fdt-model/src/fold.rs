@@ -63,30 +63,36 @@ pub fn worst_compression(
     displacements: &[DVec3],
     skip: &BTreeSet<u32>,
 ) -> f64 {
-    let mut worst: f64 = 0.0;
-    for (t, tri) in triangles.iter().enumerate() {
+    compressions(positions, triangles, weights, displacements, skip)
+        .map(|(_, c)| c)
+        .fold(0.0, f64::max)
+}
+
+/// Each triangle of the group (a corner with a weight, not in `skip`) with its worst
+/// compression `−D·∇w` over `displacements`, in triangle order.
+pub fn compressions<'a>(
+    positions: &'a [DVec3],
+    triangles: &'a [[u32; 3]],
+    weights: &'a [f64],
+    displacements: &'a [DVec3],
+    skip: &'a BTreeSet<u32>,
+) -> impl Iterator<Item = (usize, f64)> + 'a {
+    triangles.iter().enumerate().filter_map(move |(t, tri)| {
         let [i, j, k] = tri.map(|v| v as usize);
-        let (Some(wi), Some(wj), Some(wk)) = (weights.get(i), weights.get(j), weights.get(k))
-        else {
-            continue;
-        };
+        let (wi, wj, wk) = (weights.get(i)?, weights.get(j)?, weights.get(k)?);
         // Most triangles lie outside the group: test that before the set lookup.
         if (*wi == 0.0 && *wj == 0.0 && *wk == 0.0) || skip.contains(&(t as u32)) {
-            continue;
+            return None;
         }
-        let (Some(a), Some(b), Some(c)) = (positions.get(i), positions.get(j), positions.get(k))
-        else {
-            continue;
-        };
-        let Some(c) = gradient_basis(*a, *b, *c) else {
-            continue;
-        };
+        let (a, b, c) = (positions.get(i)?, positions.get(j)?, positions.get(k)?);
+        let c = gradient_basis(*a, *b, *c)?;
         let grad = c[0] * *wi + c[1] * *wj + c[2] * *wk;
-        for d in displacements {
-            worst = worst.max(-d.dot(grad));
-        }
-    }
-    worst
+        let worst = displacements
+            .iter()
+            .map(|d| -d.dot(grad))
+            .fold(0.0_f64, f64::max);
+        Some((t, worst))
+    })
 }
 
 /// Lowers the weight gradients of one mesh's group until no triangle's compression exceeds

@@ -635,7 +635,7 @@ fn build_bounded(
         }
     }
     if matches!(entry.kind, MoveKind::Slide | MoveKind::Translate) {
-        let (limited, worst) = limit_folds(ctx, entry, fp_vertex, &mut vertices);
+        let (limited, worst) = limit_folds(ctx, fap, entry, fp_vertex, &mut vertices);
         if limited > 0 {
             notes.push(format!(
                 "{limited} weights lowered or raised {}",
@@ -686,6 +686,60 @@ fn end_displacements(ctx: &Context, entry: &FapImpl, fp_vertex: (MeshId, u32)) -
     ds
 }
 
+/// Where the weight guard of an inner lip-band FAP alone stalls on the lip's curl beyond its
+/// contour (a triangle still folded in `stalled`, the guard's weights, with every corner on the
+/// far side of the inner contour), keeps the FAP's weights between the band's contours out of
+/// the guard's reach (clears their `free`) and says so; else leaves `free` as it is.
+///
+/// Between the contours the inner and outer groups are a partition of unity (`1 − s` and `s`),
+/// so at one value they move the band as one piece whatever each does alone, and the fitted
+/// range keeps the band itself within the guard's limit (`fdt_semantics::lip_band`). A guard
+/// that cannot settle the curl (whose triangles, nearly edge-on to the view, the slide's depth
+/// change compresses) lowers the band's weights in its stead and breaks the partition: on the
+/// 30k bench face FAPs 10 and 11 stopped at a compression of 1.55 on the curl above 2.9/2.8,
+/// and the Xface streams folded the band. Held, the path guard (which still checks every
+/// border) leaves 10 and 11 fold-free at their range ends, where they turned 2 triangles over.
+/// Where the guard settles (the shipped models' inner FAPs at 0.35 to 0.38), or stalls on a fold
+/// that touches the contour or the band (the synthetic mouth's corners), nothing is held.
+fn hold_band(
+    g: &crate::context::MeshGeom,
+    band: &crate::lip_band::Band,
+    stalled: &[f64],
+    ds: &[DVec3],
+    skip: &BTreeSet<u32>,
+    free: &mut [bool],
+) -> bool {
+    let inside = |v: u32| {
+        free.get(v as usize) == Some(&true)
+            && g.face
+                .get(v as usize)
+                .and_then(|p| band.across(p.truncate()))
+                .is_some_and(|at| at.s > BAND_EDGE && at.s <= 1.0 + BAND_EDGE)
+    };
+    // A fold beyond the inner contour (the lip's curl into the mouth), with no corner on the
+    // band or its contours.
+    let beyond = |v: u32| {
+        g.face
+            .get(v as usize)
+            .and_then(|p| band.across(p.truncate()))
+            .is_some_and(|at| at.s < -BAND_EDGE)
+    };
+    let folds_curl = fold::compressions(&g.world, &g.triangles, stalled, ds, skip)
+        .any(|(t, c)| c >= 1.0 && g.triangles[t].iter().all(|&v| beyond(v)));
+    if !folds_curl {
+        return false;
+    }
+    let held: Vec<bool> = (0..free.len() as u32).map(inside).collect();
+    for (f, h) in free.iter_mut().zip(held) {
+        *f &= !h;
+    }
+    true
+}
+
+/// How near a contour (in the band coordinate) a vertex counts as on it: the inner contour
+/// itself is the FAP's own and stays the guard's.
+const BAND_EDGE: f64 = 1e-9;
+
 /// The tighter compression limits a region's weights are taken to, in turn, after
 /// [`fold::MAX_COMPRESSION`], as far as the region leaves room for them.
 pub const MARGIN_LADDER: &[f64] = &[0.3, 0.25, 0.2];
@@ -712,6 +766,7 @@ pub const LOOSER_LADDER: &[f64] = &[0.95, 0.8, 0.6];
 /// worst compression left over the meshes; members whose weight falls to 0 leave the region.
 fn limit_folds(
     ctx: &Context,
+    fap: u8,
     entry: &FapImpl,
     fp_vertex: (MeshId, u32),
     vertices: &mut Vec<RegionVertex>,
@@ -734,16 +789,19 @@ fn limit_folds(
             }
         }
         let skip = ctx.guard_openings(m);
+        let guard = |w: &mut [f64], free: &[bool], limit: f64| {
+            fold::limit_weights(&g.world, &g.triangles, w, free, &ds, skip, limit)
+        };
         let before = w.clone();
-        let mut left = fold::limit_weights(
-            &g.world,
-            &g.triangles,
-            &mut w,
-            &free,
-            &ds,
-            skip,
-            fold::MAX_COMPRESSION,
-        );
+        let mut left = guard(&mut w, &free, fold::MAX_COMPRESSION);
+        if left >= 1.0
+            && let Some(band) = crate::lip_band::band(ctx, fap, m)
+            && band.role == crate::lip_band::Role::Inner
+            && hold_band(g, &band, &w, &ds, skip, &mut free)
+        {
+            w.clone_from(&before);
+            left = guard(&mut w, &free, fold::MAX_COMPRESSION);
+        }
         if left >= 1.0 {
             // Each limit from the stalled state, then (unless that met it) from the region's
             // own weights; the least compression below 1 is kept.
@@ -751,15 +809,7 @@ fn limit_folds(
             for &limit in LOOSER_LADDER {
                 for start in [&stalled, &before] {
                     let mut looser = start.clone();
-                    let l = fold::limit_weights(
-                        &g.world,
-                        &g.triangles,
-                        &mut looser,
-                        &free,
-                        &ds,
-                        skip,
-                        limit,
-                    );
+                    let l = guard(&mut looser, &free, limit);
                     if l < 1.0 && l < left {
                         (w, left) = (looser, l);
                     }
@@ -779,15 +829,7 @@ fn limit_folds(
                 break;
             }
             let mut tighter = w.clone();
-            left = fold::limit_weights(
-                &g.world,
-                &g.triangles,
-                &mut tighter,
-                &free,
-                &ds,
-                skip,
-                limit,
-            );
+            left = guard(&mut tighter, &free, limit);
             if left > limit * 1.001 {
                 break;
             }
