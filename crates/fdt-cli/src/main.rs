@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 mod compiled;
+mod fold_explain;
 mod generate;
 mod play;
 mod progress;

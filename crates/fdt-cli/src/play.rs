@@ -59,6 +59,10 @@ pub struct PlayArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Also say, for every frame that turns a triangle over, which FAPs do it: each sent
+    /// alone, the count without each, and the needed ones together (to standard output).
+    #[arg(long)]
+    pub explain_folds: bool,
 }
 
 /// Runs `play`; returns the exit code.
@@ -153,7 +157,21 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
             format!("{} frames as OBJ in {}", frames.len(), a.output.display())
         }
     };
-    let (flips, closing) = count_flips(&scene, &ev, &frames, model.closing.as_deref());
+    let counter = crate::fold_explain::FoldCounter::new(&scene, &ev);
+    let (flips, closing) = count_flips(&counter, &frames, model.closing.as_deref());
+    if a.explain_folds {
+        let folds = counter.explain_all(&frames);
+        let text = crate::fold_explain::render(&folds, fps, |m| scene.mesh_label(m));
+        let mut out = std::io::stdout().lock();
+        std::io::Write::write_all(&mut out, text.as_bytes())
+            .and_then(|()| std::io::Write::flush(&mut out))
+            .or_else(|e| match e.kind() {
+                // A reader that stops early (`| head`) took what it wanted.
+                std::io::ErrorKind::BrokenPipe => Ok(()),
+                _ => Err(e),
+            })
+            .map_err(|e| Failure::Io(format!("cannot write to standard output: {e}")))?;
+    }
     if let Some(dir) = &a.png {
         // The header's name is often a path on the machine that wrote the stream.
         let file = a
@@ -180,30 +198,22 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
 /// with `closing` (per mesh, the triangles that close an opening, corners sorted) how many of
 /// them are those triangles'.
 fn count_flips(
-    scene: &Scene,
-    ev: &Evaluator,
+    counter: &crate::fold_explain::FoldCounter,
     frames: &[FapValues],
     closing: Option<&[BTreeSet<[u32; 3]>]>,
 ) -> (usize, Option<usize>) {
-    let neutral = fdt_render::pose::world_positions(scene);
-    let tris: Vec<Vec<[u32; 3]>> = (0..scene.meshes.len())
-        .map(|i| fdt_render::pose::mesh_triangles(scene, MeshId(i as u32)))
-        .collect();
-    let closes = |m: usize, t: &[u32; 3]| {
+    let closes = |m: MeshId, t: &[u32; 3]| {
         let mut k = *t;
         k.sort_unstable();
         closing
-            .and_then(|c| c.get(m))
+            .and_then(|c| c.get(m.0 as usize))
             .is_some_and(|c| c.contains(&k))
     };
     let (mut all, mut of_closing) = (0, 0);
     for f in frames {
-        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(scene, ev, f));
-        for m in 0..scene.meshes.len() {
-            for t in fdt_render::pose::flipped_triangles(&neutral[m], &posed[m], &tris[m]) {
-                all += 1;
-                of_closing += usize::from(closes(m, &t));
-            }
+        for (m, t) in counter.turned(f) {
+            all += 1;
+            of_closing += usize::from(closes(m, &t));
         }
     }
     (all, closing.map(|_| of_closing))
