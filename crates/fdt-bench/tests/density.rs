@@ -252,7 +252,8 @@ fn the_5k_face_s_report_moves_nothing_outside_a_region() {
 /// the anger expression's 2 folded triangles go, and fear gains 4 triangle-frames (`play`: 182),
 /// where the 30k face's streams fold 472, 861 and 13 892 → 359, 278 and 13 357. Where an inner
 /// lip FAP's guard stalls on the lip's curl it now keeps off the lip band (`region::hold_band`):
-/// fear 188 → 168 here (`play`: 182 → 165), the 30k face's 359, 278, 13 357 → 180, 116, 11 876.
+/// fear 188 → 168 here (`play`, which counts in each mesh's own frame: 190 → 166), the 30k
+/// face's 360, 274, 13 200 → 180, 104, 11 702.
 const KNOWN_STREAMS: &[(&str, usize)] = &[("joy", 0), ("anger", 0), ("fear", 168)];
 
 #[test]

@@ -22,7 +22,6 @@ use std::fmt::Write as _;
 use fdt_formats::gltf_out::FAP_NAMES;
 use fdt_scene::{MeshId, Scene};
 use fdt_table::{Evaluator, FapValues};
-use glam::DVec3;
 use rayon::prelude::*;
 
 /// One part of a frame: what can be sent or left out on its own.
@@ -105,10 +104,15 @@ pub struct FrameFolds {
 }
 
 /// Poses a scene for frames and counts the triangles turned over, as `play` counts them.
+///
+/// A triangle is turned over when its normal turns by more than 90° from its neutral normal
+/// ([`fdt_render::pose::flipped_triangles`]), measured in its mesh's own coordinates: the
+/// tables deform a mesh there, and the Transforms above it (the head's pitch, yaw and roll, an
+/// eyeball's turn) move it rigidly, which turns nothing over. Measured in the world, a head
+/// pitch of a quarter of a degree would count a triangle the lips had turned by 89.9°.
 pub struct FoldCounter<'a> {
     scene: &'a Scene,
     ev: &'a Evaluator,
-    neutral: Vec<Vec<DVec3>>,
     tris: Vec<Vec<[u32; 3]>>,
 }
 
@@ -118,7 +122,6 @@ impl<'a> FoldCounter<'a> {
         FoldCounter {
             scene,
             ev,
-            neutral: fdt_render::pose::world_positions(scene),
             tris: (0..scene.meshes.len())
                 .map(|i| fdt_render::pose::mesh_triangles(scene, MeshId(i as u32)))
                 .collect(),
@@ -127,14 +130,16 @@ impl<'a> FoldCounter<'a> {
 
     /// The triangles `frame` turns over, mesh by mesh, in mesh and triangle order.
     pub fn turned(&self, frame: &FapValues) -> Vec<(MeshId, [u32; 3])> {
-        let posed = fdt_render::pose::world_positions(&fdt_render::pose::posed_scene(
-            self.scene, self.ev, frame,
-        ));
+        let posed = fdt_render::pose::posed_scene(self.scene, self.ev, frame);
         let mut out = Vec::new();
-        for (m, (neutral, posed)) in self.neutral.iter().zip(&posed).enumerate() {
+        for (m, (neutral, posed)) in self.scene.meshes.iter().zip(&posed.meshes).enumerate() {
             out.extend(
-                fdt_render::pose::flipped_triangles(neutral, posed, &self.tris[m])
-                    .map(|t| (MeshId(m as u32), t)),
+                fdt_render::pose::flipped_triangles(
+                    &neutral.positions,
+                    &posed.positions,
+                    &self.tris[m],
+                )
+                .map(|t| (MeshId(m as u32), t)),
             );
         }
         out

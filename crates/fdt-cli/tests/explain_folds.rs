@@ -1,6 +1,7 @@
-//! `fdt-build play --explain-folds`: the frames that turn triangles over, taken apart, on the
-//! MediaPipe face with a stream made to fold it (tests/fap/explain-folds.fap: a pair of FAPs
-//! that folds only together, and a FAP that folds alone), and on a stream that folds nothing.
+//! `fdt-build play`'s fold count and `--explain-folds`: the frames that turn triangles over,
+//! taken apart, on the MediaPipe face with a stream made to fold it
+//! (tests/fap/explain-folds.fap: a pair of FAPs that folds only together, and a FAP that folds
+//! alone), on a stream that folds nothing, and on a head turned rigidly past a right angle.
 
 use std::path::{Path, PathBuf};
 
@@ -11,7 +12,7 @@ fn repo() -> PathBuf {
 }
 
 /// Runs `play --explain-folds` on the MediaPipe face; returns standard output and error.
-fn explain(fap: &str) -> (String, String) {
+fn explain(fap: impl AsRef<Path>) -> (String, String) {
     let tmp = tempfile::tempdir().unwrap();
     let out = Command::cargo_bin("fdt-build")
         .unwrap()
@@ -19,7 +20,7 @@ fn explain(fap: &str) -> (String, String) {
         .arg(repo().join("models/mediapipe-face/mediapipe-face.obj"))
         .arg(repo().join("models/mediapipe-face/semantics.toml"))
         .arg("--fap")
-        .arg(repo().join(fap))
+        .arg(repo().join(fap.as_ref()))
         .arg("-o")
         .arg(tmp.path().join("out.glb"))
         .arg("--explain-folds")
@@ -69,4 +70,30 @@ fn a_stream_that_folds_nothing_says_so() {
     let (out, err) = explain("tests/fap/xface/joy.fap");
     assert_eq!(out, "no frame turns a triangle over\n");
     assert!(err.contains("; 0 triangle flips"), "{err}");
+}
+
+/// The count measures the tables' deformation, in each mesh's own coordinates: the head turned
+/// past a right angle by its Transforms (yaw 103°, then pitch 103° with roll 52°) turns no
+/// triangle over, where compared in the world half the face's normals turn by more than 90°
+/// (1 022 counted so before).
+#[test]
+fn a_head_turned_past_a_right_angle_turns_no_triangle_over() {
+    let tmp = tempfile::tempdir().unwrap();
+    let fap = tmp.path().join("turn.fap");
+    let mask = |on: &[usize]| -> String {
+        (1..=68)
+            .map(|k| if on.contains(&k) { "1" } else { "0" })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let text = format!(
+        "2.1 turn 25 2\n{}\n0 180000\n{}\n1 180000 0 90000\n",
+        mask(&[49]),
+        mask(&[48, 49, 50])
+    );
+    std::fs::write(&fap, text).unwrap();
+    let (out, err) = explain(&fap);
+    assert!(err.contains("played 2 frames"), "{err}");
+    assert!(err.contains("; 0 triangle flips"), "{err}");
+    assert_eq!(out, "no frame turns a triangle over\n");
 }
