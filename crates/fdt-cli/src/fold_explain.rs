@@ -11,6 +11,8 @@
 //!   each), the largest drop first;
 //! - **together**: the needed parts sent alone, at their values: what the group does without
 //!   the rest of the frame;
+//! - **countering**: the parts without which the frame turns *more* triangles over (they hold
+//!   the needed ones back, as the outer lip FAPs move the lip band with the inner ones);
 //! - **around**: the vertex that most of the turned triangles share, to look up with
 //!   `fdt-build explain --vertex`.
 //!
@@ -97,7 +99,12 @@ pub struct FrameFolds {
     /// The parts without which the frame turns fewer triangles, with the count without each;
     /// the largest drop first (then in part order).
     pub needed: Vec<(Part, usize)>,
-    /// Triangles the needed parts turn over sent alone, at their values in the frame.
+    /// The parts without which the frame turns more triangles over (they hold others back: the
+    /// outer lip FAPs, whose band moves with the inner ones), with the count without each; the
+    /// largest rise first.
+    pub countering: Vec<(Part, usize)>,
+    /// Triangles the needed parts turn over sent alone, at their values in the frame (more
+    /// than the frame's own where countering parts are left out).
     pub together: usize,
     /// The vertex most of the frame's turned triangles share: mesh, vertex, how many.
     pub around: Option<(MeshId, u32, usize)>,
@@ -162,15 +169,24 @@ impl<'a> FoldCounter<'a> {
             .map(|&p| (p, self.count(&only(frame, &[p]))))
             .filter(|(_, n)| *n > 0)
             .collect();
-        let mut needed: Vec<(Part, usize)> = all
+        let without: Vec<(Part, usize)> = all
             .iter()
             .map(|&p| {
                 let rest: Vec<Part> = all.iter().copied().filter(|&q| q != p).collect();
                 (p, self.count(&only(frame, &rest)))
             })
+            .collect();
+        let mut needed: Vec<(Part, usize)> = without
+            .iter()
+            .copied()
             .filter(|(_, n)| *n < turned.len())
             .collect();
         needed.sort_by_key(|&(p, n)| (n, p));
+        let mut countering: Vec<(Part, usize)> = without
+            .into_iter()
+            .filter(|(_, n)| *n > turned.len())
+            .collect();
+        countering.sort_by_key(|&(p, n)| (std::cmp::Reverse(n), p));
         let keep: Vec<Part> = needed.iter().map(|(p, _)| *p).collect();
         let together = if keep.is_empty() {
             0
@@ -183,6 +199,7 @@ impl<'a> FoldCounter<'a> {
             sent: all.len(),
             alone,
             needed,
+            countering,
             together,
             around: most_shared_vertex(&turned),
         })
@@ -261,6 +278,13 @@ pub fn render(folds: &[FrameFolds], fps: f64, mesh_label: impl Fn(MeshId) -> Str
                 s,
                 "  together: the needed parts alone turn {} over",
                 f.together
+            );
+        }
+        if !f.countering.is_empty() {
+            let _ = writeln!(
+                s,
+                "  countering (triangles without it): {}",
+                list(&f.countering)
             );
         }
         if let Some((m, v, n)) = f.around {
