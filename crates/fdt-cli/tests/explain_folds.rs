@@ -1,7 +1,8 @@
 //! `fdt-build play`'s fold count and `--explain-folds`: the frames that turn triangles over,
 //! taken apart, on the MediaPipe face with a stream made to fold it
-//! (tests/fap/explain-folds.fap: a pair of FAPs that folds only together, and a FAP that folds
-//! alone), on a stream that folds nothing, and on a head turned rigidly past a right angle.
+//! (tests/fap/explain-folds.fap: a pair of FAPs that folds only together, a FAP that folds
+//! alone, and one that holds it back), on a stream that folds nothing, and on a head turned
+//! rigidly past a right angle.
 
 use std::path::{Path, PathBuf};
 
@@ -51,6 +52,12 @@ fn a_pair_that_folds_only_together_is_named_with_the_fap_that_folds_alone() {
         "{out}"
     );
     assert!(!frame1.contains("31 raise_l_i_eyebrow"), "{out}");
+    // Frame 3: the outer lower lip (52) holds the band back from what the inner (5) folds.
+    let frame3 = out.split("frame 3").nth(1).unwrap();
+    assert!(
+        frame3.contains("countering (triangles without it): 52 raise_b_midlip_o (18)"),
+        "{out}"
+    );
     // The explanation counts what `play` counts.
     let total: usize = err
         .split(" triangle flips")
@@ -60,7 +67,7 @@ fn a_pair_that_folds_only_together_is_named_with_the_fap_that_folds_alone() {
         .expect("play's count");
     assert!(total > 0, "{err}");
     assert!(
-        out.contains(&format!("2 folding frames, {total} triangle-frames")),
+        out.contains(&format!("3 folding frames, {total} triangle-frames")),
         "{out}\n{err}"
     );
 }
