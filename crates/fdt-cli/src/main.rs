@@ -271,7 +271,8 @@ fn build(a: &BuildArgs) -> i32 {
         );
     }
     if let Some((path, gate, format)) = gate_and_format {
-        return match report_cmd::write_report(&model, &compiled, &gate, path, format, a.quiet) {
+        return match report_cmd::write_report(&model, &compiled, &gate, &[], path, format, a.quiet)
+        {
             Ok(false) => 0,
             Ok(true) => 1,
             Err(f) => report_failure(&session, &f, a.quiet),

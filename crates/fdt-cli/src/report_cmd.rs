@@ -14,7 +14,7 @@ use fdt_semantics::FaceModel;
 pub struct GateArgs {
     /// Fail (exit 1) when this check fails: a check name, or `warnings` for every warning
     /// (repeatable). Checks: fp-accuracy, fp-reach, fp-surface, locality, leakage, flips,
-    /// surface-departure, mirror, high-level-flips, missing-fp, not-implemented.
+    /// surface-departure, mirror, high-level-flips, stream-flips, missing-fp, not-implemented.
     #[arg(long, value_name = "CHECK")]
     pub deny: Vec<String>,
     /// Report this check as a warning (repeatable).
@@ -35,7 +35,7 @@ pub struct GateArgs {
     /// Largest left/right mirror error, a fraction of the displacement.
     #[arg(long, value_name = "FRACTION", default_value_t = 0.01)]
     pub max_mirror_error: f64,
-    /// Most triangle flips allowed at a range end or in a viseme/expression.
+    /// Most triangle flips allowed at a range end, in a viseme/expression, or over a stream.
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub max_flips: usize,
     /// Most vertices allowed to move outside a FAP's region.
@@ -103,9 +103,16 @@ pub struct ReportArgs {
     /// Print nothing but errors and failed checks.
     #[arg(short, long)]
     pub quiet: bool,
+    /// Also play this FAP stream (.fap) on the tables: the skin triangles it turns over and
+    /// which FAPs its folding frames need (repeatable; check `stream-flips`).
+    #[arg(long, value_name = "FAP")]
+    pub fap: Vec<PathBuf>,
     #[command(flatten)]
     pub gate: GateArgs,
 }
+
+/// A stream for the report to play: its file name, frames per second and frames.
+pub type Stream = (String, f64, Vec<fdt_table::FapValues>);
 
 /// Arguments of `fdt-build explain`.
 #[derive(clap::Args, Debug)]
@@ -158,11 +165,16 @@ pub fn write_report(
     model: &FaceModel,
     compiled: &Compiled,
     gate: &Gate,
+    streams: &[Stream],
     path: &Path,
     format: ReportFormat,
     quiet: bool,
 ) -> Result<bool, Failure> {
-    let report = fdt_report::collect(model, compiled, gate);
+    let mut report = fdt_report::collect(model, compiled, gate);
+    if !streams.is_empty() {
+        report.streams = fdt_report::streams::measure(model, compiled, streams);
+        fdt_report::regrade(&mut report, gate);
+    }
     let bytes = match format {
         ReportFormat::Json => fdt_report::to_json(&report).into_bytes(),
         ReportFormat::Html => {
@@ -265,6 +277,19 @@ pub fn run(a: &ReportArgs) -> i32 {
         Ok(m) => m,
         Err(f) => return failure(&session, &f),
     };
+    let mut streams = Vec::new();
+    for path in &a.fap {
+        match crate::play::load_stream(&mut session, path) {
+            Ok(s) => {
+                let name = path.file_name().map_or_else(
+                    || path.display().to_string(),
+                    |f| f.to_string_lossy().into_owned(),
+                );
+                streams.push((name, s.header.fps, s.fap_values()));
+            }
+            Err(f) => return failure(&session, &f),
+        }
+    }
     print_diagnostics(&session, a.quiet);
     let opts = fdt_build::CompileOptions {
         threads: a.threads,
@@ -273,7 +298,9 @@ pub fn run(a: &ReportArgs) -> i32 {
     // The report's measurements run in parallel too, on the same pool as the compile.
     let result = fdt_model::in_pool(a.threads, || -> Result<bool, Failure> {
         let compiled = fdt_build::compile(&model, &opts);
-        write_report(&model, &compiled, &gate, &a.output, format, a.quiet)
+        write_report(
+            &model, &compiled, &gate, &streams, &a.output, format, a.quiet,
+        )
     });
     match result {
         Ok(false) => 0,

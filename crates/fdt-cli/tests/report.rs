@@ -51,6 +51,21 @@ fn json_of(o: &std::process::Output) -> serde_json::Value {
     })
 }
 
+/// The JSON of a run that passed (exit code 0).
+fn json_passing(o: &std::process::Output) -> serde_json::Value {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    json_of(o)
+}
+
+fn strs(a: &[String]) -> Vec<&str> {
+    a.iter().map(String::as_str).collect()
+}
+
 fn findings<'a>(doc: &'a serde_json::Value, check: &str) -> Vec<&'a serde_json::Value> {
     doc["findings"]
         .as_array()
@@ -149,13 +164,7 @@ fn gating_follows_the_levels_and_deny_warnings() {
     let mut args = vec!["-o", "-", "-q"];
     args.extend(allow);
     let o = report(&m, &s, &args);
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let doc = json_of(&o);
+    let doc = json_passing(&o);
     let leak = findings(&doc, "leakage");
     assert!(leak.iter().all(|f| f["severity"] == "note"), "{leak:?}");
     // ... until warnings are denied: the missing FP fails it.
@@ -348,4 +357,124 @@ fn the_shipped_models_reports_are_current_and_fail_no_check() {
              (run with UPDATE_GOLDEN=1 after an intended change)"
         );
     }
+}
+
+/// `--fap` plays streams on the tables: the skin triangle-frames, the FAPs the folding frames
+/// need, and the `stream-flips` check (a warning, an error under `--deny stream-flips`); a
+/// stream that folds nothing fails nothing, and a report without `--fap` has no `streams`.
+#[test]
+fn streams_given_with_fap_are_played_and_gated() {
+    let r = root();
+    let (m, s) = (
+        r.join("models/mediapipe-face/mediapipe-face.obj"),
+        r.join("models/mediapipe-face/semantics.toml"),
+    );
+    let folds = r.join("tests/fap/explain-folds.fap");
+    let joy = r.join("tests/fap/xface/joy.fap");
+    let args = |deny: bool| -> Vec<String> {
+        let mut a: Vec<String> = ["-o", "-", "-q", "-j", "1", "--fap"]
+            .map(String::from)
+            .to_vec();
+        a.push(joy.display().to_string());
+        a.push("--fap".into());
+        a.push(folds.display().to_string());
+        if deny {
+            a.extend(["--deny".to_string(), "stream-flips".to_string()]);
+        }
+        a
+    };
+    let plain = args(false);
+    let doc = json_passing(&report(&m, &s, &strs(&plain)));
+    let st = doc["streams"].as_array().expect("streams");
+    assert_eq!(st.len(), 2);
+    assert_eq!(st[0]["name"], "joy.fap");
+    assert_eq!(st[0]["turned"], 0);
+    assert_eq!(st[1]["name"], "explain-folds.fap");
+    assert_eq!(
+        (st[1]["frames"].as_u64(), st[1]["folding_frames"].as_u64()),
+        (Some(4), Some(3))
+    );
+    assert_eq!(st[1]["turned"], 30);
+    // Frame 1 needs the corner pair, each of which folds nothing alone.
+    let f1 = st[1]["worst"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["frame"] == 1)
+        .expect("frame 1");
+    assert_eq!(f1["needed"], serde_json::json!([[12, 0], [59, 0]]));
+    assert_eq!(f1["alone"], serde_json::json!([]));
+    let f3 = st[1]["worst"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|f| f["frame"] == 3)
+        .unwrap();
+    assert_eq!(f3["countering"], serde_json::json!([[52, 18]]));
+    let w = findings(&doc, "stream-flips");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0]["severity"], "warning");
+    assert!(
+        w[0]["message"]
+            .as_str()
+            .unwrap()
+            .starts_with("stream explain-folds.fap: 30 triangle-frames fold over (3 of 4 frames)"),
+        "{w:?}"
+    );
+    // Denied, it fails the run.
+    let denied = args(true);
+    let o = report(&m, &s, &strs(&denied));
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("error[report::stream-flips]"));
+    // Without streams the document has none (the committed reports stay as they are).
+    let o = report(&m, &s, &["-o", "-", "-q"]);
+    assert!(json_of(&o).get("streams").is_none());
+}
+
+/// The page shows the streams section only when streams were played.
+#[test]
+fn the_html_report_shows_the_streams_it_played() {
+    let r = root();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("r.html");
+    let o = report(
+        &r.join("models/mediapipe-face/mediapipe-face.obj"),
+        &r.join("models/mediapipe-face/semantics.toml"),
+        &[
+            "-o",
+            out.to_str().unwrap(),
+            "-q",
+            "--fap",
+            r.join("tests/fap/explain-folds.fap").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.contains("<section id=\"streams\">"));
+    assert!(html.contains("<a href=\"#streams\">Streams</a>"));
+    assert!(html.contains("explain-folds.fap: the most folded frames"));
+}
+
+/// A stream that does not parse is an input error with its location; no report is written.
+#[test]
+fn a_broken_stream_is_an_input_error() {
+    let r = root();
+    let tmp = tempfile::tempdir().unwrap();
+    let fap = tmp.path().join("broken.fap");
+    std::fs::write(&fap, "2.1 broken 25 1\n0 0 1\n0 5\n").unwrap();
+    let out = tmp.path().join("r.json");
+    let o = report(
+        &r.join("models/mediapipe-face/mediapipe-face.obj"),
+        &r.join("models/mediapipe-face/semantics.toml"),
+        &["-o", out.to_str().unwrap(), "--fap", fap.to_str().unwrap()],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("broken.fap:2:6"), "{err}");
+    assert!(!out.exists());
 }

@@ -107,6 +107,7 @@ pub fn collect(model: &FaceModel, compiled: &Compiled, gate: &Gate) -> Report {
         faps: measured.into_iter().map(|(r, _)| r).collect(),
         high_level,
         overlaps,
+        streams: Vec::new(),
         findings: Vec::new(),
         summary: Summary {
             implemented: 0,

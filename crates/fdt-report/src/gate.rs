@@ -59,6 +59,11 @@ pub const CHECKS: &[(&str, Severity, &str)] = &[
         "no triangle turns over in a viseme or expression at full intensity",
     ),
     (
+        "stream-flips",
+        Severity::Warning,
+        "no triangle turns over in a FAP stream the report plays (`--fap`), summed over its frames",
+    ),
+    (
         "missing-fp",
         Severity::Warning,
         "every feature point of the standard is given or declared absent with a reason",
@@ -81,7 +86,8 @@ pub struct Thresholds {
     pub surface_departure: f64,
     /// Largest mirror error, fraction of |F·FAPU| (0.01).
     pub mirror_error: f64,
-    /// Most triangle flips allowed at a range end or in a viseme/expression (0).
+    /// Most triangle flips allowed at a range end, in a viseme/expression, or summed over a
+    /// stream's frames (0).
     pub flips: usize,
     /// Most vertices allowed to move outside a region (0).
     pub outside_vertices: usize,
@@ -403,6 +409,29 @@ pub fn findings(report: &Report, gate: &Gate) -> Vec<Finding> {
                     h.select,
                     h.name,
                     h.flips
+                ),
+            );
+        }
+    }
+    for st in &report.streams {
+        if st.turned > t.flips {
+            let needed: Vec<String> = st
+                .needed
+                .iter()
+                .take(4)
+                .map(|p| format!("{} {} ({})", p.fap, p.name, p.frames))
+                .collect();
+            push(
+                "stream-flips",
+                None,
+                None,
+                format!(
+                    "stream {}: {} triangle-frames fold over ({} of {} frames); needed most often (frames): {}",
+                    st.name,
+                    st.turned,
+                    st.folding_frames,
+                    st.frames,
+                    needed.join(", ")
                 ),
             );
         }

@@ -186,15 +186,22 @@ pub fn render(report: &Report, pics: &Pictures) -> String {
         s.warnings,
         s.notes
     );
-    h.push_str(
+    let _ = write!(
+        h,
         "\n<nav><a href=\"#regions\">Regions</a><a href=\"#findings\">Findings</a>\
-         <a href=\"#expressions\">Expressions &amp; visemes</a><a href=\"#fps\">Feature points</a>\
+         <a href=\"#expressions\">Expressions &amp; visemes</a>{}<a href=\"#fps\">Feature points</a>\
          <a href=\"#table\">Per-FAP table</a><a href=\"#model\">Model</a></nav>\n<main>\n",
+        if report.streams.is_empty() {
+            ""
+        } else {
+            "<a href=\"#streams\">Streams</a>"
+        }
     );
 
     regions(&mut h, report, pics, &worst);
     findings(&mut h, report);
     expressions(&mut h, report, pics, &worst);
+    streams(&mut h, report);
     feature_points(&mut h, report, pics);
     fap_table(&mut h, report);
     model_section(&mut h, report, pics);
@@ -392,6 +399,74 @@ fn expressions(
             );
         }
         h.push_str("</div>");
+    }
+    h.push_str("</section>\n");
+}
+
+/// The streams played (`--fap`): one row each, and its most folded frames taken apart.
+fn streams(h: &mut String, report: &Report) {
+    if report.streams.is_empty() {
+        return;
+    }
+    h.push_str(
+        "<section id=\"streams\"><h2>FAP streams</h2><p class=\"lead\">Each stream played on \
+         the tables frame by frame; skin triangles turned over, summed over the frames. A FAP \
+         is <i>needed</i> by a frame that turns fewer triangles over without it, <i>countering</i> \
+         where it turns more over without it.</p><table><tr><th class=\"l\">stream</th>\
+         <th>frames</th><th>triangle-frames</th><th>folding frames</th>\
+         <th class=\"l\">needed most often (frames)</th></tr>",
+    );
+    let faps = |v: &[(u8, usize)]| -> String {
+        v.iter()
+            .map(|(f, n)| format!("{f} ({n})"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    for st in &report.streams {
+        let needed: Vec<String> = st
+            .needed
+            .iter()
+            .map(|p| format!("{} {} ({})", p.fap, escape(&p.name), p.frames))
+            .collect();
+        let _ = write!(
+            h,
+            "<tr><td class=\"l\">{}</td><td>{}</td><td{}>{}</td><td>{}</td><td class=\"l\">{}</td></tr>",
+            escape(&st.name),
+            st.frames,
+            if st.turned > report.thresholds.flips {
+                " class=\"bad\""
+            } else {
+                ""
+            },
+            st.turned,
+            st.folding_frames,
+            needed.join(", ")
+        );
+    }
+    h.push_str("</table>");
+    for st in report.streams.iter().filter(|s| !s.worst.is_empty()) {
+        let _ = write!(
+            h,
+            "<h3>{}: the most folded frames</h3><table><tr><th>frame</th><th>triangles</th>\
+             <th class=\"l\">alone (triangles)</th><th class=\"l\">needed (triangles without it)</th>\
+             <th>together</th><th class=\"l\">countering (without it)</th><th class=\"l\">around</th></tr>",
+            escape(&st.name)
+        );
+        for f in &st.worst {
+            let _ = write!(
+                h,
+                "<tr><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td>\
+                 <td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td></tr>",
+                f.frame,
+                f.turned,
+                faps(&f.alone),
+                faps(&f.needed),
+                f.together,
+                faps(&f.countering),
+                f.around.as_deref().map(escape).unwrap_or_default()
+            );
+        }
+        h.push_str("</table>");
     }
     h.push_str("</section>\n");
 }

@@ -50,6 +50,7 @@ pub mod gate;
 pub mod html;
 pub mod model;
 pub mod pictures;
+pub mod streams;
 
 pub use collect::{collect, regrade};
 pub use gate::{Gate, Thresholds};

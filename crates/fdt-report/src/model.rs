@@ -23,6 +23,10 @@ pub struct Report {
     pub high_level: Vec<HighLevelReport>,
     /// Regions that share vertices: pairs of low-level FAPs, in FAP order.
     pub overlaps: Vec<Overlap>,
+    /// The FAP streams the report was asked to play (`--fap`), in the order given; left out of
+    /// the JSON when there are none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub streams: Vec<StreamReport>,
     /// Everything that fails a check or deserves attention, in a stable order.
     pub findings: Vec<Finding>,
     /// Counts for a build script.
@@ -307,6 +311,59 @@ pub struct HighLevelReport {
     pub peak_displacement: f64,
     /// Triangle flips at full intensity.
     pub flips: usize,
+}
+
+/// A FAP stream played on the tables ([`crate::streams::measure`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StreamReport {
+    /// The stream's file name.
+    pub name: String,
+    /// Frames per second (the stream's header).
+    pub fps: f64,
+    /// Frames played.
+    pub frames: usize,
+    /// Skin triangles turned over, summed over the frames (triangle-frames).
+    pub turned: usize,
+    /// Frames that turn a triangle over.
+    pub folding_frames: usize,
+    /// The FAPs the folding frames need most often (up to 12), the most often first.
+    pub needed: Vec<StreamPart>,
+    /// The most folded frames (up to 10), the most folded first, each taken apart.
+    pub worst: Vec<StreamFrame>,
+}
+
+/// A FAP and how often a stream's folding frames need it.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StreamPart {
+    /// The FAP (1: the viseme blend, 2: the expression blend).
+    pub fap: u8,
+    /// Its name.
+    pub name: String,
+    /// Folding frames that need it (fewer triangles turn over without it).
+    pub frames: usize,
+    /// Triangles those frames turn over.
+    pub triangle_frames: usize,
+}
+
+/// One folding frame taken apart ([`crate::streams::explain_frame`]); FAPs with a triangle
+/// count.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct StreamFrame {
+    /// The frame's index in the stream.
+    pub frame: usize,
+    /// Skin triangles it turns over.
+    pub turned: usize,
+    /// The FAPs that turn triangles over sent alone, with how many.
+    pub alone: Vec<(u8, usize)>,
+    /// The FAPs without which it turns fewer over, with the count without each.
+    pub needed: Vec<(u8, usize)>,
+    /// The FAPs without which it turns more over, with the count without each.
+    pub countering: Vec<(u8, usize)>,
+    /// Triangles the needed FAPs turn over sent alone.
+    pub together: usize,
+    /// The vertex most of its turned triangles share (`mesh:vertex`, as `explain --vertex`
+    /// takes it).
+    pub around: Option<String>,
 }
 
 /// Two regions that share vertices.
