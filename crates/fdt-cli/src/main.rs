@@ -83,6 +83,10 @@ struct BuildArgs {
     /// check makes the build exit 1 (after writing its outputs).
     #[arg(long, value_name = "FILE")]
     report: Option<PathBuf>,
+    /// With --report: also play this FAP stream (.fap) on the tables (repeatable; check
+    /// `stream-flips`).
+    #[arg(long, value_name = "FAP", requires = "report")]
+    report_fap: Vec<PathBuf>,
     #[command(flatten)]
     gate: report_cmd::GateArgs,
 }
@@ -215,6 +219,11 @@ fn build(a: &BuildArgs) -> i32 {
         Ok(m) => m,
         Err(f) => return report_failure(&session, &f, a.quiet),
     };
+    // Read before the compile, so that a broken stream writes no output.
+    let streams = match report_cmd::load_streams(&mut session, &a.report_fap) {
+        Ok(s) => s,
+        Err(f) => return report_failure(&session, &f, a.quiet),
+    };
     let opts = fdt_build::CompileOptions {
         threads: a.threads,
         // Only a report reads why each vertex moves; the tables are the same without it.
@@ -271,8 +280,9 @@ fn build(a: &BuildArgs) -> i32 {
         );
     }
     if let Some((path, gate, format)) = gate_and_format {
-        return match report_cmd::write_report(&model, &compiled, &gate, &[], path, format, a.quiet)
-        {
+        return match report_cmd::write_report(
+            &model, &compiled, &gate, &streams, path, format, a.quiet,
+        ) {
             Ok(false) => 0,
             Ok(true) => 1,
             Err(f) => report_failure(&session, &f, a.quiet),

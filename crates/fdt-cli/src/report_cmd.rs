@@ -114,6 +114,22 @@ pub struct ReportArgs {
 /// A stream for the report to play: its file name, frames per second and frames.
 pub type Stream = (String, f64, Vec<fdt_table::FapValues>);
 
+/// Reads the streams a report plays, in order, each registered as an input of the session
+/// (for depfiles); the first that does not read or parse is the failure.
+pub fn load_streams(session: &mut Session, paths: &[PathBuf]) -> Result<Vec<Stream>, Failure> {
+    let mut out = Vec::with_capacity(paths.len());
+    for path in paths {
+        let s = crate::play::load_stream(session, path)?;
+        session.inputs.push(path.clone());
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |f| f.to_string_lossy().into_owned(),
+        );
+        out.push((name, s.header.fps, s.fap_values()));
+    }
+    Ok(out)
+}
+
 /// Arguments of `fdt-build explain`.
 #[derive(clap::Args, Debug)]
 #[command(group(clap::ArgGroup::new("what").required(true).args(["vertex", "fp"])))]
@@ -277,19 +293,10 @@ pub fn run(a: &ReportArgs) -> i32 {
         Ok(m) => m,
         Err(f) => return failure(&session, &f),
     };
-    let mut streams = Vec::new();
-    for path in &a.fap {
-        match crate::play::load_stream(&mut session, path) {
-            Ok(s) => {
-                let name = path.file_name().map_or_else(
-                    || path.display().to_string(),
-                    |f| f.to_string_lossy().into_owned(),
-                );
-                streams.push((name, s.header.fps, s.fap_values()));
-            }
-            Err(f) => return failure(&session, &f),
-        }
-    }
+    let streams = match load_streams(&mut session, &a.fap) {
+        Ok(s) => s,
+        Err(f) => return failure(&session, &f),
+    };
     print_diagnostics(&session, a.quiet);
     let opts = fdt_build::CompileOptions {
         threads: a.threads,

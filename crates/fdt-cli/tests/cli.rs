@@ -1,6 +1,8 @@
 //! Tests of the `fdt-build` binary: exit codes, atomic output, determinism, stdout, check/inspect.
 
-use assert_cmd::Command;
+mod common;
+use common::{bin, build};
+
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
@@ -13,21 +15,6 @@ fn small_head() -> (PathBuf, PathBuf) {
         r.join("tests/heads/small-head.wrl"),
         r.join("tests/heads/small-head.toml"),
     )
-}
-
-fn bin() -> Command {
-    Command::cargo_bin("fdt-build").expect("the binary is built")
-}
-
-fn build(model: &Path, sem: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    bin()
-        .arg(model)
-        .arg(sem)
-        .arg("-o")
-        .arg(out)
-        .args(extra)
-        .output()
-        .expect("runs")
 }
 
 #[test]
@@ -79,7 +66,7 @@ fn invalid_semantics_exit_1_with_location_and_no_output() {
     )
     .unwrap();
     let out = dir.path().join("out.fdt");
-    let o = build(&m, &sem, &out, &[]);
+    let o = build(&m, &sem, &out, &[] as &[&str]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bad.toml:6:"), "no file:line:col in:\n{err}");
@@ -95,7 +82,7 @@ fn failed_build_keeps_the_previous_output() {
     std::fs::write(&sem, "[model]\nname = 3\n").unwrap();
     let out = dir.path().join("out.fdt");
     std::fs::write(&out, b"previous").unwrap();
-    let o = build(&m, &sem, &out, &[]);
+    let o = build(&m, &sem, &out, &[] as &[&str]);
     assert_eq!(o.status.code(), Some(1));
     assert_eq!(std::fs::read(&out).unwrap(), b"previous");
 }
@@ -105,7 +92,7 @@ fn missing_input_is_exit_2() {
     let (_, s) = small_head();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.fdt");
-    let o = build(&dir.path().join("nope.wrl"), &s, &out, &[]);
+    let o = build(&dir.path().join("nope.wrl"), &s, &out, &[] as &[&str]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("nope.wrl"));
     assert!(!out.exists());

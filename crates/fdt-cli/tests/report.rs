@@ -2,17 +2,15 @@
 //! named, exit codes follow the gate), the JSON is versioned and snapshotted, the HTML page is
 //! self-contained and opens in headless Chromium without console errors.
 
-use assert_cmd::Command;
+mod common;
+use common::{bin, build};
+
 use fdt_testkit::chromium;
 use fdt_testkit::tool::{self, CHROMIUM};
 use std::path::{Path, PathBuf};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn bin() -> Command {
-    Command::cargo_bin("fdt-build").expect("the binary is built")
 }
 
 fn small_head() -> (PathBuf, PathBuf) {
@@ -264,18 +262,19 @@ fn a_json_report_beside_a_build_reads_back() {
     let (m, s) = small_head();
     let out = dir.path().join("head.json");
     let rep = dir.path().join("head.report.json");
-    let o = bin()
-        .arg(&m)
-        .arg(&s)
-        .arg("-o")
-        .arg(&out)
-        .arg("--report")
-        .arg(&rep)
-        .arg("-q")
-        .args(["--allow", "fp-accuracy", "--allow", "locality"])
-        .args(["--allow", "leakage"])
-        .output()
-        .unwrap();
+    let args = [
+        "--report",
+        rep.to_str().unwrap(),
+        "-q",
+        "--allow",
+        "fp-accuracy",
+        "--allow",
+        "locality",
+        "--allow",
+        "leakage",
+    ]
+    .map(std::ffi::OsStr::new);
+    let o = build(&m, &s, &out, &args);
     assert_eq!(
         o.status.code(),
         Some(0),
@@ -477,4 +476,79 @@ fn a_broken_stream_is_an_input_error() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("broken.fap:2:6"), "{err}");
     assert!(!out.exists());
+}
+
+/// A build's `--report` plays the streams of `--report-fap` too, and its depfile lists them;
+/// `--report-fap` without `--report` is a usage error, and a broken stream stops the build
+/// before it writes anything.
+#[test]
+fn a_build_s_report_plays_its_report_fap_streams() {
+    let r = root();
+    let dir = tempfile::tempdir().unwrap();
+    let (m, s) = (
+        r.join("models/mediapipe-face/mediapipe-face.obj"),
+        r.join("models/mediapipe-face/semantics.toml"),
+    );
+    let folds = r.join("tests/fap/explain-folds.fap");
+    let (out, rep, dep) = (
+        dir.path().join("face.fdt"),
+        dir.path().join("face.report.json"),
+        dir.path().join("face.d"),
+    );
+    let os = std::ffi::OsStr::new;
+    let o = build(
+        &m,
+        &s,
+        &out,
+        &[
+            os("--report"),
+            rep.as_os_str(),
+            os("--report-fap"),
+            folds.as_os_str(),
+            os("--depfile"),
+            dep.as_os_str(),
+            os("-q"),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let report = fdt_report::from_json(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    assert_eq!(report.streams.len(), 1);
+    assert_eq!(report.streams[0].turned, 30);
+    assert!(
+        std::fs::read_to_string(&dep)
+            .unwrap()
+            .contains("explain-folds.fap")
+    );
+
+    let o = build(
+        &m,
+        &s,
+        &dir.path().join("x.fdt"),
+        &[os("--report-fap"), folds.as_os_str()],
+    );
+    assert_eq!(o.status.code(), Some(2));
+
+    let broken = dir.path().join("broken.fap");
+    std::fs::write(&broken, "2.1 broken 25 1\n0 0 1\n0 5\n").unwrap();
+    let y = dir.path().join("y.fdt");
+    let yj = dir.path().join("y.json");
+    let o = build(
+        &m,
+        &s,
+        &y,
+        &[
+            os("--report"),
+            yj.as_os_str(),
+            os("--report-fap"),
+            broken.as_os_str(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("broken.fap:2:6"));
+    assert!(!y.exists());
 }
