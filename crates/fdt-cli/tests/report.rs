@@ -334,13 +334,35 @@ fn the_shipped_models_reports_are_current_and_fail_no_check() {
         let dir = r.join("models").join(name);
         let (model, sem) = (dir.join(file), dir.join("semantics.toml"));
         let json = r.join("docs/reports").join(format!("{name}.json"));
+        // The XFACE streams are played too: the committed reports show that they fold nothing.
+        let mut streams: Vec<String> = Vec::new();
+        for st in ["joy", "anger", "fear"] {
+            streams.push("--fap".into());
+            streams.push(format!("tests/fap/xface/{st}.fap"));
+        }
+        let with = |out: &str| -> Vec<String> {
+            let mut a: Vec<String> = vec!["-q".into(), "-o".into(), out.into()];
+            a.extend(streams.iter().cloned());
+            a
+        };
+        // Relative stream paths, as the documented command gives them (the names are kept).
+        let report = |args: &[String]| {
+            bin()
+                .current_dir(&r)
+                .arg("report")
+                .arg(&model)
+                .arg(&sem)
+                .args(args)
+                .output()
+                .expect("runs")
+        };
         if std::env::var_os("UPDATE_GOLDEN").is_some() {
             for out in [&json, &json.with_extension("html")] {
-                let o = report(&model, &sem, &["-q", "-o", out.to_str().unwrap()]);
+                let o = report(&with(out.to_str().unwrap()));
                 assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
             }
         }
-        let o = report(&model, &sem, &["-q", "-o", "-"]);
+        let o = report(&with("-"));
         assert_eq!(
             o.status.code(),
             Some(0),
@@ -349,6 +371,11 @@ fn the_shipped_models_reports_are_current_and_fail_no_check() {
         );
         let doc = json_of(&o);
         assert_eq!(doc["summary"]["errors"], 0, "{name}: {}", doc["summary"]);
+        assert_eq!(doc["streams"].as_array().map(Vec::len), Some(3), "{name}");
+        assert!(
+            findings(&doc, "stream-flips").is_empty(),
+            "{name}: a stream folds"
+        );
         let committed = std::fs::read(&json).expect("the committed report");
         assert!(
             o.stdout == committed,
