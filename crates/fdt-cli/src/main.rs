@@ -142,12 +142,16 @@ fn emit(text: &str, code: i32) -> i32 {
 /// Writes `bytes` to standard output; `Err` carries the exit code of a write that failed. A
 /// reader that stops early (`| head`) took what it wanted: not an error.
 fn write_stdout(bytes: &[u8]) -> Result<(), i32> {
+    stdout_all(bytes).map_err(|e| usage_error(&format!("cannot write to standard output: {e}")))
+}
+
+/// Writes `bytes` to standard output and flushes it; a reader that stops early (`| head`) is
+/// not an error.
+fn stdout_all(bytes: &[u8]) -> std::io::Result<()> {
     let mut out = std::io::stdout().lock();
     match out.write_all(bytes).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(usage_error(&format!(
-            "cannot write to standard output: {e}"
-        ))),
-        _ => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => r,
     }
 }
 

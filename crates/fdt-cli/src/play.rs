@@ -60,7 +60,8 @@ pub struct PlayArgs {
     #[arg(short, long)]
     pub quiet: bool,
     /// Also say, for every frame that turns a triangle over, which FAPs do it: each sent
-    /// alone, the count without each, and the needed ones together (to standard output).
+    /// alone, the count without each (those it needs and those countering it), and the needed
+    /// ones together (to standard output).
     #[arg(long)]
     pub explain_folds: bool,
 }
@@ -162,14 +163,7 @@ fn play(session: &mut Session, a: &PlayArgs) -> Result<String, Failure> {
     if a.explain_folds {
         let folds = counter.explain_all(&frames);
         let text = crate::fold_explain::render(&folds, fps, |m| scene.mesh_label(m));
-        let mut out = std::io::stdout().lock();
-        std::io::Write::write_all(&mut out, text.as_bytes())
-            .and_then(|()| std::io::Write::flush(&mut out))
-            .or_else(|e| match e.kind() {
-                // A reader that stops early (`| head`) took what it wanted.
-                std::io::ErrorKind::BrokenPipe => Ok(()),
-                _ => Err(e),
-            })
+        crate::stdout_all(text.as_bytes())
             .map_err(|e| Failure::Io(format!("cannot write to standard output: {e}")))?;
     }
     if let Some(dir) = &a.png {

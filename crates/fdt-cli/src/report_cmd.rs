@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use fdt_build::{Failure, Session};
 use fdt_model::Compiled;
+use fdt_report::streams::Stream;
 use fdt_report::{Gate, Severity};
 use fdt_semantics::FaceModel;
 
@@ -110,9 +111,6 @@ pub struct ReportArgs {
     #[command(flatten)]
     pub gate: GateArgs,
 }
-
-/// A stream for the report to play: its file name, frames per second and frames.
-pub type Stream = (String, f64, Vec<fdt_table::FapValues>);
 
 /// Reads the streams a report plays, in order, each registered as an input of the session
 /// (for depfiles); the first that does not read or parse is the failure.

@@ -709,29 +709,27 @@ fn hold_band(
     skip: &BTreeSet<u32>,
     free: &mut [bool],
 ) -> bool {
-    let inside = |v: u32| {
-        free.get(v as usize) == Some(&true)
-            && g.face
-                .get(v as usize)
-                .and_then(|p| band.across(p.truncate()))
-                .is_some_and(|at| at.s > BAND_EDGE && at.s <= 1.0 + BAND_EDGE)
+    let s = |v: usize| {
+        g.face
+            .get(v)
+            .and_then(|p| band.across(p.truncate()))
+            .map(|at| at.s)
     };
     // A fold beyond the inner contour (the lip's curl into the mouth), with no corner on the
     // band or its contours.
-    let beyond = |v: u32| {
-        g.face
-            .get(v as usize)
-            .and_then(|p| band.across(p.truncate()))
-            .is_some_and(|at| at.s < -BAND_EDGE)
-    };
-    let folds_curl = fold::compressions(&g.world, &g.triangles, stalled, ds, skip)
-        .any(|(t, c)| c >= 1.0 && g.triangles[t].iter().all(|&v| beyond(v)));
+    let folds_curl = fold::compressions(&g.world, &g.triangles, stalled, ds, skip).any(|(t, c)| {
+        c >= 1.0
+            && g.triangles[t]
+                .iter()
+                .all(|&v| s(v as usize).is_some_and(|s| s < -BAND_EDGE))
+    });
     if !folds_curl {
         return false;
     }
-    let held: Vec<bool> = (0..free.len() as u32).map(inside).collect();
-    for (f, h) in free.iter_mut().zip(held) {
-        *f &= !h;
+    for (v, f) in free.iter_mut().enumerate() {
+        if s(v).is_some_and(|s| s > BAND_EDGE && s <= 1.0 + BAND_EDGE) {
+            *f = false;
+        }
     }
     true
 }

@@ -118,7 +118,7 @@ pub struct FrameFolds {
 }
 
 /// Takes frame `index` apart with `turned` (the triangles a frame turns over, as mesh and
-/// corners); `None` when it turns nothing over. Costs two counts per part sent, and one.
+/// corners); `None` when it turns nothing over. Costs two counts per part sent, and two.
 pub fn explain_frame(
     index: usize,
     frame: &FapValues,
@@ -211,6 +211,9 @@ pub fn most_shared_vertex(turned: &[(MeshId, [u32; 3])]) -> Option<(MeshId, u32,
         .map(|((m, v), n)| (m, v, n))
 }
 
+/// A stream to play: its name (the file name), frames per second and frames.
+pub type Stream = (String, f64, Vec<FapValues>);
+
 /// Parts ranked in a stream's summary.
 const RANKED: usize = 12;
 
@@ -221,11 +224,7 @@ const WORST_FRAMES: usize = 10;
 /// skin triangles it turns over frame by frame, as the report counts a range end's (world
 /// positions of the tables' deformation, the triangles that close the mouth and the eyes left
 /// out), with every folding frame taken apart ([`explain_frame`]).
-pub fn measure(
-    model: &FaceModel,
-    compiled: &Compiled,
-    streams: &[(String, f64, Vec<FapValues>)],
-) -> Vec<StreamReport> {
+pub fn measure(model: &FaceModel, compiled: &Compiled, streams: &[Stream]) -> Vec<StreamReport> {
     let ctx = Context::new(model);
     let eval = Evaluator::new(&compiled.tables);
     let skip = metrics::skin_openings(&ctx);
